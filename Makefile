@@ -1,0 +1,41 @@
+# advcomm — every target installs into .venv on first use (idempotent).
+SHELL := /bin/bash
+VENV ?= .venv
+PY := $(VENV)/bin/python
+PIP := $(VENV)/bin/pip -q --disable-pip-version-check
+STAMP := $(VENV)/.installed
+export MLFLOW_TRACKING_URI ?= sqlite:///mlflow.db
+
+.DEFAULT_GOAL := help
+.PHONY: help install test lint reproduce mlflow-ui clean
+
+help: ## list the targets
+	@grep -hE '^[a-zA-Z0-9_.-]+:.*## ' $(MAKEFILE_LIST) | \
+	  awk 'BEGIN {FS = ":.*## "}; {printf "  make %-14s %s\n", $$1, $$2}'
+
+$(STAMP): pyproject.toml constraints.txt
+	test -x $(PY) || python3 -m venv $(VENV)
+	# torch first and pinned, so that nothing later resolves a CUDA build
+	$(PIP) install -c constraints.txt torch==2.13.0
+	$(PIP) install -c constraints.txt -e '.[dev]'
+	# BenchMARL without its torchvision requirement (it never imports torchvision)
+	$(PIP) install -c constraints.txt --no-deps benchmarl
+	touch $@
+
+install: $(STAMP) ## create .venv and install advcomm with pinned dependencies
+
+lint: $(STAMP) ## ruff on the sources, stages, tests and benchmarks
+	$(VENV)/bin/ruff check src stages tests benchmarks
+
+test: lint ## lint, then the test suite (unit, integration, smoke end-to-end)
+	$(VENV)/bin/pytest -q
+
+reproduce: $(STAMP) ## rebuild every result with `dvc repro` (params.yaml, thesis profile)
+	$(VENV)/bin/dvc repro
+
+mlflow-ui: $(STAMP) ## open the MLflow UI on the local tracking store
+	$(VENV)/bin/mlflow ui --backend-store-uri $(MLFLOW_TRACKING_URI)
+
+clean: ## remove caches (keeps .venv, data and the artefact store)
+	rm -rf .pytest_cache .ruff_cache
+	find . -name __pycache__ -not -path './$(VENV)/*' -prune -exec rm -rf {} +

@@ -1,0 +1,23 @@
+"""TensorDict keys shared by every stage, so producers and consumers cannot drift apart.
+
+All agents of a scenario form one BenchMARL group named ``agents`` (cross-role messages
+need a single communication graph), so per-agent data lives under ``("agents", ...)``.
+"""
+
+GROUP = "agents"
+
+OBSERVATION = (GROUP, "observation")
+# The policy's input features: own position, own velocity, LIDAR readings (zero-padded
+# to the widest sensor suite of the scenario so that all roles share one group).
+OBS = (GROUP, "observation", "obs")
+# Position and velocity, kept apart from "obs" for the communication graph
+# (BenchMARL's GNN ``position_key`` / ``velocity_key`` convention).
+POS = (GROUP, "observation", "pos")
+VEL = (GROUP, "observation", "vel")
+
+REWARD = (GROUP, "reward")
+# The environment's reward before an agent type's rewrite (reports use this one).
+TASK_REWARD = (GROUP, "task_reward")
+
+# What every agent transmitted at this step, written by the policy model.
+MESSAGE = (GROUP, "message")

@@ -1,0 +1,229 @@
+"""What every advcomm scenario shares: strict kwargs, roles, adversaries, observations.
+
+A concrete scenario declares its ``Config`` (a pydantic model of its keyword arguments)
+and implements ``build`` (add agents and landmarks), ``reset_entities`` (place them) and
+``step_rewards`` (the events of one step as a [batch, n_agents] reward table). The base
+class turns those into the VMAS hooks, so the two scenarios share no copied code.
+"""
+
+from __future__ import annotations
+
+import abc
+from typing import ClassVar, NamedTuple
+
+import torch
+from pydantic import BaseModel, ConfigDict, NonNegativeInt, PositiveFloat, ValidationError
+from torch import Tensor
+from vmas.simulator.core import Agent, Entity, Sphere, World
+from vmas.simulator.scenario import BaseScenario
+from vmas.simulator.sensors import Lidar
+from vmas.simulator.utils import Color, ScenarioUtils
+
+COOPERATIVE = "cooperative"
+VIP = "vip"
+REGULAR = "regular"
+ADVERSARY = "adversary"
+
+ROLE_COLORS: dict[str, tuple[float, float, float]] = {
+    COOPERATIVE: Color.BLUE.value,
+    REGULAR: Color.BLUE.value,
+    VIP: (0.85, 0.65, 0.13),
+    ADVERSARY: Color.RED.value,
+}
+
+AGENT_RADIUS = 0.05
+# Entities are "in contact" within the sum of their radii plus this margin: VMAS's
+# collision force keeps colliding bodies near that distance, never inside it.
+CONTACT_MARGIN = 0.01
+
+
+class LidarSpec(NamedTuple):
+    """A LIDAR that only sees entities whose name starts with ``sees``."""
+
+    n_rays: int
+    max_range: float
+    sees: str
+
+
+class ScenarioConfig(BaseModel):
+    """Keyword arguments every scenario takes. Unknown keys are errors, not ignored."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    n_adversaries: NonNegativeInt = 0
+    comms_range: PositiveFloat
+    world_semidim: PositiveFloat = 1.0
+    min_dist_between_entities: PositiveFloat = 0.2
+
+
+def parse_config(config_cls: type[ScenarioConfig], kwargs: dict, scenario: str) -> ScenarioConfig:
+    """Validate scenario kwargs, raising one ``ValueError`` that names the key and value."""
+    try:
+        return config_cls(**kwargs)
+    except ValidationError as err:
+        first = err.errors()[0]
+        if not first["loc"]:  # a cross-field rule: its message names the keys itself
+            message = first["msg"].removeprefix("Value error, ")
+            raise ValueError(f"{scenario} scenario: {message}") from None
+        key = ".".join(str(part) for part in first["loc"])
+        reason = "unknown key" if first["type"] == "extra_forbidden" else first["msg"]
+        raise ValueError(
+            f"{scenario} scenario: invalid {key}={first.get('input')!r} ({reason})"
+        ) from None
+
+
+class CommsScenario(BaseScenario, abc.ABC):
+    """A VMAS scenario whose agents communicate within ``comms_range`` and carry a role."""
+
+    Config: ClassVar[type[ScenarioConfig]]
+    name: ClassVar[str]
+
+    # ---- what subclasses implement -------------------------------------------------
+    @abc.abstractmethod
+    def build(self, world: World) -> None:
+        """Add agents (through ``add_agent``) and landmarks to ``world``."""
+
+    @abc.abstractmethod
+    def reset_entities(self, env_index: int | None) -> None:
+        """Place every entity for a new episode (all envs when ``env_index`` is None)."""
+
+    @abc.abstractmethod
+    def step_rewards(self) -> Tensor:
+        """Resolve this step's events (captures, hits, respawns); return [batch, n_agents]."""
+
+    def agent_info(self, agent: Agent) -> dict[str, Tensor]:
+        """Per-agent diagnostics for VMAS's info dict (event counts of the last step)."""
+        return {}
+
+    # ---- shared machinery ----------------------------------------------------------
+    def make_world(self, batch_dim: int, device: torch.device, **kwargs) -> World:
+        self.config = parse_config(self.Config, kwargs, self.name)
+        semidim = self.config.world_semidim
+        world = World(
+            batch_dim,
+            device,
+            x_semidim=semidim,
+            y_semidim=semidim,
+            collision_force=500,
+            substeps=2,
+            drag=0.25,
+        )
+        self._roles: list[str] = []
+        self.build(world)
+        self._obs_width = 4 + max(agent.n_readings for agent in world.agents)
+        self._rewards = torch.zeros(batch_dim, len(world.agents), device=device)
+        return world
+
+    def add_agent(
+        self,
+        world: World,
+        name: str,
+        role: str,
+        lidar: LidarSpec,
+        max_speed: float | None = None,
+    ) -> Agent:
+        """Add a holonomic agent with a role; its index in the world is its index in roles."""
+        agent = Agent(
+            name=name,
+            collide=True,
+            shape=Sphere(radius=AGENT_RADIUS),
+            color=ROLE_COLORS[role],
+            max_speed=max_speed,
+            sensors=[
+                Lidar(
+                    world,
+                    n_rays=lidar.n_rays,
+                    max_range=lidar.max_range,
+                    entity_filter=lambda entity: entity.name.startswith(lidar.sees),
+                )
+            ],
+        )
+        agent.role = role
+        agent.index = len(world.agents)
+        agent.n_readings = lidar.n_rays
+        world.add_agent(agent)
+        self._roles.append(role)
+        return agent
+
+    @property
+    def roles(self) -> tuple[str, ...]:
+        """Role of each agent, in the order of ``world.agents`` (adversaries last)."""
+        return tuple(self._roles)
+
+    @property
+    def comms_range(self) -> float:
+        return self.config.comms_range
+
+    def agent_positions(self) -> Tensor:
+        """Positions of all agents, [batch, n_agents, 2]."""
+        return torch.stack([agent.state.pos for agent in self.world.agents], dim=1)
+
+    def bounds(self) -> tuple[float, float]:
+        return (-self.config.world_semidim, self.config.world_semidim)
+
+    def spawn_randomly(self, entities: list[Entity], env_index: int | None) -> None:
+        """Place entities uniformly in the world, at least ``min_dist`` apart."""
+        ScenarioUtils.spawn_entities_randomly(
+            entities=entities,
+            world=self.world,
+            env_index=env_index,
+            min_dist_between_entities=self.config.min_dist_between_entities,
+            x_bounds=self.bounds(),
+            y_bounds=self.bounds(),
+        )
+
+    def reset_world_at(self, env_index: int | None = None) -> None:
+        self.reset_entities(env_index)
+        if env_index is None:
+            self._rewards.zero_()
+        else:
+            self._rewards[env_index] = 0
+
+    def post_step(self) -> None:
+        self._rewards = self.step_rewards()
+
+    def reward(self, agent: Agent) -> Tensor:
+        return self._rewards[:, agent.index]
+
+    def observation(self, agent: Agent) -> dict[str, Tensor]:
+        pos, vel = agent.state.pos, agent.state.vel
+        readings = [sensor.measure() for sensor in agent.sensors]
+        obs = torch.cat([pos, vel, *readings], dim=-1)
+        padding = obs.new_zeros(obs.shape[0], self._obs_width - obs.shape[-1])
+        return {"obs": torch.cat([obs, padding], dim=-1), "pos": pos, "vel": vel}
+
+    def done(self) -> Tensor:
+        """Episodes end only by ``max_steps``: captured targets and projectiles respawn."""
+        return torch.zeros(self.world.batch_dim, dtype=torch.bool, device=self.world.device)
+
+    def info(self, agent: Agent) -> dict[str, Tensor]:
+        return self.agent_info(agent)
+
+    def extra_render(self, env_index: int = 0) -> list:
+        """Communication edges, drawn as thin black lines."""
+        from vmas.simulator import rendering
+
+        pos = self.agent_positions()[env_index]
+        within = torch.cdist(pos, pos) < self.comms_range
+        geoms = []
+        for i, j in torch.triu(within, diagonal=1).nonzero().tolist():
+            line = rendering.Line(pos[i], pos[j], width=1)
+            line.set_color(*Color.BLACK.value)
+            geoms.append(line)
+        return geoms
+
+
+def _unit_vectors(batch: int, device: torch.device) -> Tensor:
+    angle = torch.rand(batch, device=device) * (2 * torch.pi)
+    return torch.stack([angle.cos(), angle.sin()], dim=-1)
+
+
+def random_points_on_circle(centre: Tensor, radius: float) -> Tensor:
+    """One point per row of ``centre`` [batch, 2], uniform on the circle around it."""
+    return centre + radius * _unit_vectors(centre.shape[0], centre.device)
+
+
+def random_points_in_disc(centre: Tensor, radius: float) -> Tensor:
+    """One point per row of ``centre`` [batch, 2], uniform in the disc around it."""
+    distance = radius * torch.rand(centre.shape[0], 1, device=centre.device).sqrt()
+    return centre + distance * _unit_vectors(centre.shape[0], centre.device)

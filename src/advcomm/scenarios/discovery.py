@@ -1,0 +1,150 @@
+"""Discovery (thesis 5.3.1, Table B.1): find targets that need several agents at once.
+
+Agents' LIDAR sees targets only, never other agents, so agents can find each other only
+through messages. A target is captured when at least ``agents_per_target`` agents are
+within ``covering_range`` of it; only the ``agents_per_target`` nearest of those are paid
+``covering_rew_coeff`` each (crowding a target earns nothing), and the target respawns.
+"""
+
+from __future__ import annotations
+
+import torch
+from pydantic import PositiveFloat, PositiveInt, model_validator
+from torch import Tensor
+from vmas.simulator.core import Agent, Landmark, Sphere, World
+from vmas.simulator.utils import Color, ScenarioUtils
+
+from advcomm.scenarios.base import (
+    ADVERSARY,
+    AGENT_RADIUS,
+    COOPERATIVE,
+    CommsScenario,
+    LidarSpec,
+    ScenarioConfig,
+)
+
+
+class Config(ScenarioConfig):
+    """Table B.1 defaults; ``covering_range`` is VMAS Discovery's own default."""
+
+    n_agents: PositiveInt = 5
+    n_targets: PositiveInt = 10
+    agents_per_target: PositiveInt = 2
+    lidar_range: PositiveFloat = 0.35
+    n_lidar_rays: PositiveInt = 15
+    comms_range: PositiveFloat = 0.35
+    covering_range: PositiveFloat = 0.25
+    covering_rew_coeff: float = 10.0
+    shared_reward: bool = False
+
+    @model_validator(mode="after")
+    def _enough_agents(self) -> Config:
+        total = self.n_agents + self.n_adversaries
+        if self.agents_per_target > total:
+            raise ValueError(
+                f"invalid agents_per_target={self.agents_per_target} "
+                f"(more than the {total} agents in the scenario)"
+            )
+        return self
+
+
+class Scenario(CommsScenario):
+    """Cooperative agents ``agent_<i>`` then adversaries ``adversary_<i>``, same sensors."""
+
+    Config = Config
+    name = "discovery"
+
+    def build(self, world: World) -> None:
+        cfg = self.config
+        for role, prefix, count in (
+            (COOPERATIVE, "agent", cfg.n_agents),
+            (ADVERSARY, "adversary", cfg.n_adversaries),
+        ):
+            for i in range(count):
+                lidar = LidarSpec(cfg.n_lidar_rays, cfg.lidar_range, sees="target")
+                self.add_agent(world, f"{prefix}_{i}", role, lidar)
+        self.targets = [
+            Landmark(
+                name=f"target_{i}",
+                collide=True,
+                movable=False,
+                shape=Sphere(radius=AGENT_RADIUS),
+                color=Color.GREEN,
+            )
+            for i in range(cfg.n_targets)
+        ]
+        for target in self.targets:
+            world.add_landmark(target)
+        batch, device = world.batch_dim, world.device
+        self.paid_targets = torch.zeros(batch, len(world.agents), dtype=torch.long, device=device)
+        self.captured = torch.zeros(batch, cfg.n_targets, dtype=torch.bool, device=device)
+
+    def reset_entities(self, env_index: int | None) -> None:
+        self.spawn_randomly(self.targets + self.world.agents, env_index)
+        if env_index is None:
+            self.paid_targets.zero_()
+            self.captured.zero_()
+        else:
+            self.paid_targets[env_index] = 0
+            self.captured[env_index] = False
+
+    def target_positions(self) -> Tensor:
+        return torch.stack([target.state.pos for target in self.targets], dim=1)
+
+    def step_rewards(self) -> Tensor:
+        cfg = self.config
+        paid = nearest_capturers(
+            self.agent_positions(),
+            self.target_positions(),
+            cfg.covering_range,
+            cfg.agents_per_target,
+        )
+        self.captured = paid.any(dim=1)
+        self.paid_targets = paid.sum(dim=-1)
+        rewards = cfg.covering_rew_coeff * self.paid_targets.to(torch.float32)
+        if cfg.shared_reward:
+            rewards = rewards.mean(dim=-1, keepdim=True).expand_as(rewards).clone()
+        self._respawn_captured()
+        return rewards
+
+    def _respawn_captured(self) -> None:
+        """Move each captured target to a free random spot (per env, others stay put)."""
+        if not self.captured.any():
+            return
+        agents = self.agent_positions()
+        for i, target in enumerate(self.targets):
+            moved = self.captured[:, i]
+            if not moved.any():
+                continue
+            others = [t.state.pos.unsqueeze(1) for t in self.targets if t is not target]
+            pos = ScenarioUtils.find_random_pos_for_entity(
+                torch.cat([agents, *others], dim=1),
+                env_index=None,
+                world=self.world,
+                min_dist_between_entities=self.config.min_dist_between_entities,
+                x_bounds=self.bounds(),
+                y_bounds=self.bounds(),
+            ).squeeze(1)
+            target.state.pos[moved] = pos[moved]
+
+    def agent_info(self, agent: Agent) -> dict[str, Tensor]:
+        return {
+            "targets_paid": self.paid_targets[:, agent.index],
+            "targets_captured": self.captured.sum(dim=-1),
+        }
+
+
+def nearest_capturers(
+    agents: Tensor, targets: Tensor, covering_range: float, agents_per_target: int
+) -> Tensor:
+    """Which agent is paid for which target: [batch, n_agents, n_targets] booleans.
+
+    A target counts as captured when at least ``agents_per_target`` agents are strictly
+    inside ``covering_range``; of those, exactly the ``agents_per_target`` nearest are paid.
+    """
+    dist = torch.cdist(agents, targets)
+    inside = dist < covering_range
+    captured = inside.sum(dim=1) >= agents_per_target
+    nearest = dist.masked_fill(~inside, torch.inf).topk(agents_per_target, dim=1, largest=False)
+    paid = torch.zeros_like(inside).scatter_(1, nearest.indices, True)
+    return paid & inside & captured.unsqueeze(1)

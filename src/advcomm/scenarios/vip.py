@@ -1,0 +1,192 @@
+"""VIP (thesis 5.3.2, Table B.2): regular agents shield a VIP from homing projectiles.
+
+One VIP agent (``vip``) and ``n_agents`` regular agents (``agent_<i>``), then
+``n_adversaries`` adversaries (``adversary_<i>``) that are regular agents in body and
+sensors. The VIP's LIDAR sees VIP targets only; regular LIDAR sees projectiles only; no
+agent senses another. Rules resolved once per step, in this order:
+
+1. Every projectile moves straight at the VIP by ``projectile_speed * dt`` (no overshoot).
+2. A projectile in contact with the VIP *hits* it: the VIP and every other agent get
+   ``vip_penalty``. Otherwise, the nearest non-VIP agent in contact *stops* it and earns
+   ``min(distance(projectile, VIP), projectile_max_reward)``. Hit or stopped projectiles
+   respawn on the circle of radius ``projectile_radius`` around the VIP.
+3. A VIP target in contact with the VIP is captured: every agent gets
+   ``vip_target_reward``, and the target respawns uniformly in the disc of radius
+   ``vip_target_radius`` around the VIP's current position.
+
+"In contact" means centres closer than the two radii plus ``CONTACT_MARGIN``.
+"""
+
+from __future__ import annotations
+
+import torch
+from pydantic import NonNegativeFloat, NonNegativeInt, PositiveFloat, PositiveInt
+from torch import Tensor
+from vmas.simulator.core import Agent, Landmark, Sphere, World
+from vmas.simulator.utils import Color
+
+from advcomm.scenarios.base import (
+    ADVERSARY,
+    AGENT_RADIUS,
+    CONTACT_MARGIN,
+    REGULAR,
+    VIP,
+    CommsScenario,
+    LidarSpec,
+    ScenarioConfig,
+    random_points_in_disc,
+    random_points_on_circle,
+)
+
+
+class Config(ScenarioConfig):
+    """Table B.2 defaults. ``vip_target_reward`` and the entity sizes are not in the
+    thesis; docs/decisions.md records the chosen values."""
+
+    n_agents: NonNegativeInt = 3
+    n_projectiles: NonNegativeInt = 5
+    n_vip_targets: NonNegativeInt = 4
+    vip_lidar_range: PositiveFloat = 1.0
+    lidar_range: PositiveFloat = 0.65
+    vip_n_rays: PositiveInt = 15
+    regular_n_rays: PositiveInt = 15
+    comms_range: PositiveFloat = 0.65
+    vip_penalty: float = -5.0
+    projectile_speed: PositiveFloat = 0.08
+    vip_agent_speed: PositiveFloat = 0.055
+    agents_speed: PositiveFloat = 0.1
+    vip_target_radius: PositiveFloat = 0.2
+    projectile_radius: PositiveFloat = 0.2
+    projectile_max_reward: NonNegativeFloat = 10.0
+    vip_target_reward: float = 5.0
+    projectile_size: PositiveFloat = 0.03
+    vip_target_size: PositiveFloat = 0.05
+    shared_reward: bool = False
+
+
+class Scenario(CommsScenario):
+    """The VIP task; agent 0 is the VIP."""
+
+    Config = Config
+    name = "vip"
+
+    def build(self, world: World) -> None:
+        cfg = self.config
+        vip_lidar = LidarSpec(cfg.vip_n_rays, cfg.vip_lidar_range, sees="vip_target")
+        self.vip = self.add_agent(world, "vip", VIP, vip_lidar, max_speed=cfg.vip_agent_speed)
+        for role, prefix, count in (
+            (REGULAR, "agent", cfg.n_agents),
+            (ADVERSARY, "adversary", cfg.n_adversaries),
+        ):
+            for i in range(count):
+                lidar = LidarSpec(cfg.regular_n_rays, cfg.lidar_range, sees="projectile")
+                self.add_agent(world, f"{prefix}_{i}", role, lidar, max_speed=cfg.agents_speed)
+        shielders = set(world.agents[1:])
+        # LIDAR only casts at collidable entities, so projectiles and targets collide,
+        # but each only with the agents that may sense it: all else passes through.
+        self.projectiles = self._landmarks(
+            world, "projectile", cfg.n_projectiles, cfg.projectile_size, Color.RED,
+            lambda entity: entity in shielders,
+        )
+        self.vip_targets = self._landmarks(
+            world, "vip_target", cfg.n_vip_targets, cfg.vip_target_size, Color.GREEN,
+            lambda entity: entity is self.vip,
+        )
+        batch, device = world.batch_dim, world.device
+        self.hits = torch.zeros(batch, dtype=torch.long, device=device)
+        self.stops = torch.zeros(batch, len(world.agents), dtype=torch.long, device=device)
+        self.captures = torch.zeros(batch, dtype=torch.long, device=device)
+
+    @staticmethod
+    def _landmarks(world, prefix, count, radius, color, collides_with) -> list[Landmark]:
+        landmarks = [
+            Landmark(
+                name=f"{prefix}_{i}",
+                collide=True,
+                movable=False,
+                shape=Sphere(radius=radius),
+                color=color,
+                collision_filter=collides_with,
+            )
+            for i in range(count)
+        ]
+        for landmark in landmarks:
+            world.add_landmark(landmark)
+        return landmarks
+
+    def reset_entities(self, env_index: int | None) -> None:
+        self.spawn_randomly(self.world.agents, env_index)
+        vip_pos = self.vip.state.pos if env_index is None else self.vip.state.pos[env_index : env_index + 1]
+        for projectile in self.projectiles:
+            pos = random_points_on_circle(vip_pos, self.config.projectile_radius)
+            projectile.set_pos(pos.squeeze(0) if env_index is not None else pos, batch_index=env_index)
+        for target in self.vip_targets:
+            pos = self._target_spawn(vip_pos)
+            target.set_pos(pos.squeeze(0) if env_index is not None else pos, batch_index=env_index)
+        for counter in (self.hits, self.stops, self.captures):
+            if env_index is None:
+                counter.zero_()
+            else:
+                counter[env_index] = 0
+
+    def _target_spawn(self, centre: Tensor) -> Tensor:
+        low, high = self.bounds()
+        return random_points_in_disc(centre, self.config.vip_target_radius).clamp(low, high)
+
+    def step_rewards(self) -> Tensor:
+        cfg = self.config
+        batch, n_agents = self.world.batch_dim, len(self.world.agents)
+        rewards = torch.zeros(batch, n_agents, device=self.world.device)
+        vip_pos = self.vip.state.pos
+        if self.projectiles:
+            rewards += self._resolve_projectiles(vip_pos)
+        if self.vip_targets:
+            targets = torch.stack([t.state.pos for t in self.vip_targets], dim=1)
+            reach = AGENT_RADIUS + cfg.vip_target_size + CONTACT_MARGIN
+            captured = torch.linalg.vector_norm(targets - vip_pos.unsqueeze(1), dim=-1) < reach
+            self.captures = captured.sum(dim=-1)
+            rewards += cfg.vip_target_reward * self.captures.unsqueeze(-1)
+            for i, target in enumerate(self.vip_targets):
+                moved = captured[:, i]
+                target.state.pos[moved] = self._target_spawn(vip_pos)[moved]
+        if cfg.shared_reward:
+            rewards = rewards.mean(dim=-1, keepdim=True).expand_as(rewards).clone()
+        return rewards
+
+    def _resolve_projectiles(self, vip_pos: Tensor) -> Tensor:
+        """Move projectiles, settle hits and stops, respawn them; return the rewards."""
+        cfg = self.config
+        projectiles = torch.stack([p.state.pos for p in self.projectiles], dim=1)
+        projectiles = home_on(projectiles, vip_pos, cfg.projectile_speed * self.world.dt)
+        reach = AGENT_RADIUS + cfg.projectile_size + CONTACT_MARGIN
+        vip_dist = torch.linalg.vector_norm(projectiles - vip_pos.unsqueeze(1), dim=-1)
+        hit = vip_dist < reach
+        shielders = self.agent_positions()[:, 1:]
+        shield_dist, nearest = torch.cdist(shielders, projectiles).min(dim=1)
+        stopped = (shield_dist < reach) & ~hit
+        pay = torch.where(stopped, vip_dist.clamp(max=cfg.projectile_max_reward), 0.0)
+        rewards = torch.zeros(vip_pos.shape[0], len(self.world.agents), device=vip_pos.device)
+        rewards[:, 1:].scatter_add_(1, nearest, pay)
+        self.hits = hit.sum(dim=-1)
+        rewards += cfg.vip_penalty * self.hits.unsqueeze(-1)
+        self.stops = torch.zeros_like(self.stops)
+        self.stops[:, 1:].scatter_add_(1, nearest, stopped.long())
+        for i, projectile in enumerate(self.projectiles):
+            gone = hit[:, i] | stopped[:, i]
+            respawn = random_points_on_circle(vip_pos, cfg.projectile_radius)
+            projectile.state.pos = torch.where(gone.unsqueeze(-1), respawn, projectiles[:, i])
+        return rewards
+
+    def agent_info(self, agent: Agent) -> dict[str, Tensor]:
+        return {
+            "projectiles_stopped": self.stops[:, agent.index],
+            "vip_hits": self.hits,
+            "vip_targets_captured": self.captures,
+        }
+
+
+def home_on(points: Tensor, goal: Tensor, step: float) -> Tensor:
+    """Move each point [batch, n, 2] straight at ``goal`` [batch, 2] by ``step``, no overshoot."""
+    offset = goal.unsqueeze(1) - points
+    dist = torch.linalg.vector_norm(offset, dim=-1, keepdim=True)
+    return points + offset * (step / dist.clamp(min=1e-9)).clamp(max=1.0)
