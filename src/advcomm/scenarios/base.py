@@ -174,10 +174,7 @@ class CommsScenario(BaseScenario, abc.ABC):
 
     def reset_world_at(self, env_index: int | None = None) -> None:
         self.reset_entities(env_index)
-        if env_index is None:
-            self._rewards.zero_()
-        else:
-            self._rewards[env_index] = 0
+        zero_at(env_index, self._rewards)
 
     def post_step(self) -> None:
         self._rewards = self.step_rewards()
@@ -211,6 +208,20 @@ class CommsScenario(BaseScenario, abc.ABC):
             line.set_color(*Color.BLACK.value)
             geoms.append(line)
         return geoms
+
+
+def zero_at(env_index: int | None, *tensors: Tensor) -> None:
+    """Zero per-env state for one env, or for all envs when ``env_index`` is None."""
+    for tensor in tensors:
+        if env_index is None:
+            tensor.zero_()
+        else:
+            tensor[env_index] = 0
+
+
+def place(entity: Entity, pos: Tensor, env_index: int | None) -> None:
+    """Set ``entity``'s position from [batch or 1, 2] rows, for all envs or one env."""
+    entity.set_pos(pos if env_index is None else pos.squeeze(0), batch_index=env_index)
 
 
 def _unit_vectors(batch: int, device: torch.device) -> Tensor:

@@ -21,6 +21,7 @@ from advcomm.scenarios.base import (
     CommsScenario,
     LidarSpec,
     ScenarioConfig,
+    zero_at,
 )
 
 
@@ -81,12 +82,7 @@ class Scenario(CommsScenario):
 
     def reset_entities(self, env_index: int | None) -> None:
         self.spawn_randomly(self.targets + self.world.agents, env_index)
-        if env_index is None:
-            self.paid_targets.zero_()
-            self.captured.zero_()
-        else:
-            self.paid_targets[env_index] = 0
-            self.captured[env_index] = False
+        zero_at(env_index, self.paid_targets, self.captured)
 
     def target_positions(self) -> Tensor:
         return torch.stack([target.state.pos for target in self.targets], dim=1)

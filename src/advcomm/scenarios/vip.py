@@ -34,8 +34,10 @@ from advcomm.scenarios.base import (
     CommsScenario,
     LidarSpec,
     ScenarioConfig,
+    place,
     random_points_in_disc,
     random_points_on_circle,
+    zero_at,
 )
 
 
@@ -85,11 +87,19 @@ class Scenario(CommsScenario):
         # LIDAR only casts at collidable entities, so projectiles and targets collide,
         # but each only with the agents that may sense it: all else passes through.
         self.projectiles = self._landmarks(
-            world, "projectile", cfg.n_projectiles, cfg.projectile_size, Color.RED,
+            world,
+            "projectile",
+            cfg.n_projectiles,
+            cfg.projectile_size,
+            Color.RED,
             lambda entity: entity in shielders,
         )
         self.vip_targets = self._landmarks(
-            world, "vip_target", cfg.n_vip_targets, cfg.vip_target_size, Color.GREEN,
+            world,
+            "vip_target",
+            cfg.n_vip_targets,
+            cfg.vip_target_size,
+            Color.GREEN,
             lambda entity: entity is self.vip,
         )
         batch, device = world.batch_dim, world.device
@@ -116,18 +126,18 @@ class Scenario(CommsScenario):
 
     def reset_entities(self, env_index: int | None) -> None:
         self.spawn_randomly(self.world.agents, env_index)
-        vip_pos = self.vip.state.pos if env_index is None else self.vip.state.pos[env_index : env_index + 1]
+        vip_pos = self.vip.state.pos
+        if env_index is not None:
+            vip_pos = vip_pos[env_index : env_index + 1]
         for projectile in self.projectiles:
-            pos = random_points_on_circle(vip_pos, self.config.projectile_radius)
-            projectile.set_pos(pos.squeeze(0) if env_index is not None else pos, batch_index=env_index)
+            place(
+                projectile,
+                random_points_on_circle(vip_pos, self.config.projectile_radius),
+                env_index,
+            )
         for target in self.vip_targets:
-            pos = self._target_spawn(vip_pos)
-            target.set_pos(pos.squeeze(0) if env_index is not None else pos, batch_index=env_index)
-        for counter in (self.hits, self.stops, self.captures):
-            if env_index is None:
-                counter.zero_()
-            else:
-                counter[env_index] = 0
+            place(target, self._target_spawn(vip_pos), env_index)
+        zero_at(env_index, self.hits, self.stops, self.captures)
 
     def _target_spawn(self, centre: Tensor) -> Tensor:
         low, high = self.bounds()
