@@ -4,10 +4,11 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(VENV)/bin/pip -q --disable-pip-version-check
 STAMP := $(VENV)/.installed
+export PATH := $(abspath $(VENV))/bin:$(PATH)
 export MLFLOW_TRACKING_URI ?= sqlite:///mlflow.db
 
 .DEFAULT_GOAL := help
-.PHONY: help install test lint reproduce mlflow-ui clean
+.PHONY: help install test lint reproduce smoke mlflow-ui clean
 
 help: ## list the targets
 	@grep -hE '^[a-zA-Z0-9_.-]+:.*## ' $(MAKEFILE_LIST) | \
@@ -32,6 +33,9 @@ test: lint ## lint, then the test suite (unit, integration, smoke end-to-end)
 
 reproduce: $(STAMP) ## rebuild every result with `dvc repro` (params.yaml, thesis profile)
 	$(VENV)/bin/dvc repro
+
+smoke: $(STAMP) ## the whole DAG on the smoke profile, in a throw-away copy
+	tools/smoke.sh
 
 mlflow-ui: $(STAMP) ## open the MLflow UI on the local tracking store
 	$(VENV)/bin/mlflow ui --backend-store-uri $(MLFLOW_TRACKING_URI)

@@ -19,6 +19,8 @@ from vmas.simulator.scenario import BaseScenario
 from vmas.simulator.sensors import Lidar
 from vmas.simulator.utils import Color, ScenarioUtils
 
+from advcomm.validation import first_error
+
 COOPERATIVE = "cooperative"
 VIP = "vip"
 REGULAR = "regular"
@@ -61,15 +63,7 @@ def parse_config(config_cls: type[ScenarioConfig], kwargs: dict, scenario: str) 
     try:
         return config_cls(**kwargs)
     except ValidationError as err:
-        first = err.errors()[0]
-        if not first["loc"]:  # a cross-field rule: its message names the keys itself
-            message = first["msg"].removeprefix("Value error, ")
-            raise ValueError(f"{scenario} scenario: {message}") from None
-        key = ".".join(str(part) for part in first["loc"])
-        reason = "unknown key" if first["type"] == "extra_forbidden" else first["msg"]
-        raise ValueError(
-            f"{scenario} scenario: invalid {key}={first.get('input')!r} ({reason})"
-        ) from None
+        raise ValueError(first_error(err, f"{scenario} scenario")) from None
 
 
 class CommsScenario(BaseScenario, abc.ABC):

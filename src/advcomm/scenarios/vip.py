@@ -172,15 +172,20 @@ class Scenario(CommsScenario):
         vip_dist = torch.linalg.vector_norm(projectiles - vip_pos.unsqueeze(1), dim=-1)
         hit = vip_dist < reach
         shielders = self.agent_positions()[:, 1:]
-        shield_dist, nearest = torch.cdist(shielders, projectiles).min(dim=1)
-        stopped = (shield_dist < reach) & ~hit
+        if shielders.shape[1]:
+            shield_dist, nearest = torch.cdist(shielders, projectiles).min(dim=1)
+            stopped = (shield_dist < reach) & ~hit
+        else:  # the VIP alone: nothing can stop a projectile (and no-one to pay)
+            nearest = torch.zeros_like(hit, dtype=torch.long)
+            stopped = torch.zeros_like(hit)
         pay = torch.where(stopped, vip_dist.clamp(max=cfg.projectile_max_reward), 0.0)
         rewards = torch.zeros(vip_pos.shape[0], len(self.world.agents), device=vip_pos.device)
-        rewards[:, 1:].scatter_add_(1, nearest, pay)
+        self.stops = torch.zeros_like(self.stops)
+        if shielders.shape[1]:
+            rewards[:, 1:].scatter_add_(1, nearest, pay)
+            self.stops[:, 1:].scatter_add_(1, nearest, stopped.long())
         self.hits = hit.sum(dim=-1)
         rewards += cfg.vip_penalty * self.hits.unsqueeze(-1)
-        self.stops = torch.zeros_like(self.stops)
-        self.stops[:, 1:].scatter_add_(1, nearest, stopped.long())
         for i, projectile in enumerate(self.projectiles):
             gone = hit[:, i] | stopped[:, i]
             respawn = random_points_on_circle(vip_pos, cfg.projectile_radius)

@@ -1,0 +1,41 @@
+# advcomm pipeline parameters: the thesis profile (Tables B.1 and B.2).
+# Every section is validated (src/advcomm/params.py); unknown keys are errors.
+seed: 0
+device: auto          # auto | cpu | cuda
+
+scenarios:
+  discovery:          # Table B.1
+    num_envs: 60
+    max_steps: 200
+    task:
+      n_agents: 5
+      n_targets: 10
+      agents_per_target: 2
+      lidar_range: 0.35
+      n_lidar_rays: 15
+      comms_range: 0.35
+      covering_rew_coeff: 10
+      shared_reward: false
+  vip:                # Table B.2
+    num_envs: 60
+    max_steps: 500
+    task:
+      n_agents: 3
+      n_projectiles: 5
+      n_vip_targets: 4
+      vip_lidar_range: 1.0
+      lidar_range: 0.65
+      vip_n_rays: 15
+      regular_n_rays: 15
+      comms_range: 0.65
+      vip_penalty: -5
+      projectile_speed: 0.08
+      vip_agent_speed: 0.055
+      agents_speed: 0.1
+      vip_target_radius: 0.2
+      projectile_radius: 0.2
+      projectile_max_reward: 10
+      shared_reward: false
+
+check:                # stage check_scenarios: random-policy baseline of each scenario
+  episodes: 2

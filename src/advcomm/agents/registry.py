@@ -1,0 +1,35 @@
+"""Name -> agent type, so params and CLIs pick an agent type by name.
+
+A new type is one ``AgentType`` subclass plus one entry here.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from advcomm.agents.base import AgentType, agent_indices
+from advcomm.agents.faulty import Faulty
+from advcomm.agents.rewards import Cooperative, Disruptive, Malicious, SelfInterested
+
+AGENT_TYPES: dict[str, type[AgentType]] = {
+    "cooperative": Cooperative,
+    "faulty": Faulty,
+    "self_interested": SelfInterested,
+    "disruptive": Disruptive,
+    "malicious": Malicious,
+}
+
+
+def make_agent_transform(name: str, roles: Sequence[str], **params) -> AgentType:
+    """The transform of agent type ``name``, acting on the ``'adversary'`` agents of ``roles``.
+
+    ``params`` go to the type's constructor (e.g. ``fault_prob``, ``seed`` for faulty).
+    """
+    try:
+        agent_type = AGENT_TYPES[name]
+    except KeyError:
+        raise ValueError(
+            f"unknown agent type {name!r}; known: {', '.join(sorted(AGENT_TYPES))}"
+        ) from None
+    cooperative, adversaries = agent_indices(roles)
+    return agent_type(adversaries=adversaries, cooperative=cooperative, **params)

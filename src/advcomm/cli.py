@@ -1,0 +1,42 @@
+"""What every stage CLI shares: reading a params file and the exit-code-2 contract.
+
+Bad input (a params typo, a missing or corrupt file) is reported as one line on stderr
+with exit code 2 before any compute; anything else is a bug and keeps its traceback.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+import yaml
+
+from advcomm.params import Params, ParamsError, parse_params
+
+
+class InputError(ValueError):
+    """Input a user can fix: a missing file, a corrupt checkpoint or log."""
+
+
+def load_params(path: Path) -> Params:
+    """Read and validate a params file."""
+    if not path.is_file():
+        raise InputError(f"params file not found: {path}")
+    try:
+        raw = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as err:
+        raise InputError(f"{path}: not valid YAML ({err.__class__.__name__})") from None
+    try:
+        return parse_params(raw)
+    except ParamsError as err:
+        raise InputError(f"{path}: {err}") from None
+
+
+def run(main: Callable[[], None]) -> None:
+    """Run a stage's ``main``; input errors become one line on stderr and exit code 2."""
+    try:
+        main()
+    except (InputError, ParamsError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        sys.exit(2)

@@ -1,0 +1,79 @@
+"""Shared helpers for the scenario tests: build VMAS envs, hand-place entities, step still."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+
+import pytest
+import torch
+import vmas
+from vmas.simulator.core import Entity
+
+from advcomm.scenarios import discovery, vip
+
+SCENARIO_MODULES = {"discovery": discovery, "vip": vip}
+
+
+def _make_env(name: str, num_envs: int = 1, seed: int = 0, **kwargs):
+    return vmas.make_env(
+        scenario=SCENARIO_MODULES[name].Scenario(), num_envs=num_envs, seed=seed, **kwargs
+    )
+
+
+def _place(entity: Entity, xy: Sequence[float], env_index: int | None = None) -> None:
+    """Put ``entity`` at ``xy`` (every env, or one) and stop it."""
+    pos = torch.tensor(xy, dtype=torch.float32)
+    vel = torch.zeros(2)
+    if env_index is None:
+        pos = pos.repeat(entity.batch_dim, 1)
+        vel = vel.repeat(entity.batch_dim, 1)
+    entity.set_pos(pos, batch_index=env_index)
+    if entity.movable:
+        entity.set_vel(vel, batch_index=env_index)
+
+
+def _zero_actions(env) -> list[torch.Tensor]:
+    return [torch.zeros(env.num_envs, env.get_agent_action_size(agent)) for agent in env.agents]
+
+
+def _step_still(env):
+    """One step with every agent's action zero: returns obs, rewards, dones, infos."""
+    return env.step(_zero_actions(env))
+
+
+def _ray_distance(
+    origin: Sequence[float], angle: float, centre: Sequence[float], radius: float
+) -> float:
+    """Distance along the ray from ``origin`` at ``angle`` to a sphere (inf on a miss)."""
+    dx, dy = centre[0] - origin[0], centre[1] - origin[1]
+    ux, uy = math.cos(angle), math.sin(angle)
+    along = dx * ux + dy * uy
+    perp_sq = dx * dx + dy * dy - along * along
+    if along <= 0 or perp_sq > radius * radius:
+        return math.inf
+    return along - math.sqrt(radius * radius - perp_sq)
+
+
+@pytest.fixture
+def make_env() -> Callable:
+    """``make_env(name, num_envs=1, seed=0, **kwargs)``: a reset VMAS env of a scenario."""
+    return _make_env
+
+
+@pytest.fixture
+def place() -> Callable:
+    """``place(entity, (x, y), env_index=None)``: set a position and zero the velocity."""
+    return _place
+
+
+@pytest.fixture
+def step_still() -> Callable:
+    """``step_still(env)``: one step with zero actions for every agent."""
+    return _step_still
+
+
+@pytest.fixture
+def ray_distance() -> Callable:
+    """``ray_distance(origin, angle, centre, radius)``: exact LIDAR reading on a sphere."""
+    return _ray_distance

@@ -1,0 +1,74 @@
+"""params.yaml validation: every mistake is named by key and value."""
+
+import copy
+from pathlib import Path
+
+import pytest
+import yaml
+
+from advcomm.params import ParamsError, parse_params
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def thesis_params() -> dict:
+    return yaml.safe_load((ROOT / "params.yaml").read_text())
+
+
+def test_repository_params_are_valid(thesis_params):
+    params = parse_params(thesis_params)
+    assert params.scenarios["discovery"].num_envs == 60
+    assert params.scenario_config("vip").vip_penalty == -5
+
+
+def test_params_match_the_thesis_tables(thesis_params):
+    reference = yaml.safe_load((ROOT / "reference" / "thesis_hyperparameters.yaml").read_text())
+    discovery = thesis_params["scenarios"]["discovery"]
+    for key in ("n_agents", "n_targets", "agents_per_target", "lidar_range", "comms_range"):
+        assert discovery["task"][key] == reference["discovery"][key], key
+    assert discovery["max_steps"] == reference["discovery"]["max_steps"]
+    vip = thesis_params["scenarios"]["vip"]
+    for key in ("n_projectiles", "n_vip_targets", "projectile_speed", "vip_penalty"):
+        assert vip["task"][key] == reference["vip"][key], key
+
+
+@pytest.mark.parametrize(
+    ("path", "value", "message"),
+    [
+        (("sed",), 1, r"invalid sed=1 \(unknown key\)"),
+        (("seed",), -3, r"invalid seed=-3"),
+        (("device",), "tpu", r"invalid device='tpu'"),
+        (("scenarios", "discovery", "num_envs"), 0, r"scenarios\.discovery\.num_envs=0"),
+        (
+            ("scenarios", "discovery", "task", "comms_range"),
+            0,
+            r"scenarios\.discovery\.task\.comms_range=0",
+        ),
+        (("scenarios", "vip", "task", "n_projectiles"), -1, r"task\.n_projectiles=-1"),
+        (("scenarios", "vip", "task", "n_agnts"), 2, r"task\.n_agnts=2 \(unknown key\)"),
+        (("check", "episodes"), 0, r"check\.episodes=0"),
+    ],
+)
+def test_invalid_value_is_named(thesis_params, path, value, message):
+    raw = copy.deepcopy(thesis_params)
+    section = raw
+    for key in path[:-1]:
+        section = section[key]
+    section[path[-1]] = value
+    with pytest.raises(ParamsError, match=message):
+        parse_params(raw)
+
+
+def test_unknown_scenario_section(thesis_params):
+    raw = copy.deepcopy(thesis_params)
+    raw["scenarios"]["disco"] = raw["scenarios"].pop("discovery")
+    with pytest.raises(ParamsError, match=r"unknown scenario scenarios\.disco"):
+        parse_params(raw)
+
+
+def test_cross_field_rule_names_the_key(thesis_params):
+    raw = copy.deepcopy(thesis_params)
+    raw["scenarios"]["discovery"]["task"]["agents_per_target"] = 9
+    with pytest.raises(ParamsError, match=r"agents_per_target=9"):
+        parse_params(raw)
