@@ -14,6 +14,10 @@ from advcomm.scenarios import discovery, vip
 
 SCENARIO_MODULES = {"discovery": discovery, "vip": vip}
 
+# The scenarios' tensors are tiny: with more than one intra-op thread, OpenMP hand-offs
+# make a single reduction cost milliseconds instead of microseconds (VMAS's LIDAR).
+torch.set_num_threads(1)
+
 
 def _make_env(name: str, num_envs: int = 1, seed: int = 0, **kwargs):
     return vmas.make_env(

@@ -28,7 +28,8 @@ def expected_roles(scenario: str, n_adversaries: int) -> tuple[str, ...]:
 
 def all_positions(env) -> torch.Tensor:
     """Positions of every entity (agents, then landmarks): [num_envs, n_entities, 2]."""
-    return torch.stack([entity.state.pos.clone() for entity in env.world.entities], dim=1)
+    entities = env.world.agents + env.world.landmarks
+    return torch.stack([entity.state.pos.clone() for entity in entities], dim=1)
 
 
 def agent_velocities(env) -> torch.Tensor:
@@ -60,10 +61,11 @@ def test_agents_roles_and_colours(make_env, scenario, n_adversaries):
 @pytest.mark.parametrize("num_envs", [1, 6])
 def test_observation_dict_shapes(make_env, scenario, n_adversaries, num_envs):
     env = make_env(scenario, num_envs=num_envs, n_adversaries=n_adversaries)
-    observations = env.reset()
-    _, rewards, dones, _ = env.step(env.get_random_actions())
-    stepped = env.step(env.get_random_actions())[0]
-    for obs_list in (observations, stepped):
+    for stage in ("reset", "step"):
+        if stage == "reset":
+            obs_list = env.reset()
+        else:
+            obs_list, rewards, dones, _ = env.step(env.get_random_actions())
         assert len(obs_list) == env.n_agents
         for agent, obs in zip(env.agents, obs_list, strict=True):
             assert isinstance(obs, dict)
@@ -71,10 +73,10 @@ def test_observation_dict_shapes(make_env, scenario, n_adversaries, num_envs):
             assert obs["obs"].shape == (num_envs, 4 + N_RAYS)
             assert obs["pos"].shape == (num_envs, 2)
             assert obs["vel"].shape == (num_envs, 2)
-            torch.testing.assert_close(obs["pos"], agent.state.pos)
-            torch.testing.assert_close(obs["vel"], agent.state.vel)
-            torch.testing.assert_close(obs["obs"][:, :2], obs["pos"])
-            torch.testing.assert_close(obs["obs"][:, 2:4], obs["vel"])
+            torch.testing.assert_close(obs["pos"], agent.state.pos, rtol=0, atol=0)
+            torch.testing.assert_close(obs["vel"], agent.state.vel, rtol=0, atol=0)
+            torch.testing.assert_close(obs["obs"][:, :2], obs["pos"], rtol=0, atol=0)
+            torch.testing.assert_close(obs["obs"][:, 2:4], obs["vel"], rtol=0, atol=0)
     assert len(rewards) == env.n_agents
     for reward in rewards:
         assert reward.shape == (num_envs,)
@@ -95,8 +97,9 @@ def test_random_steps(make_env, scenario, n_adversaries):
             assert all(value.shape[0] == 4 for value in info.values())
         agents = torch.stack([agent.state.pos for agent in env.agents], dim=1)
         assert (agents.abs() <= 1.0 + 1e-6).all()
-        readings = torch.stack([o["obs"][:, 4:] for o in obs], dim=1)
-        assert (readings >= 0).all()
+        for agent, o in zip(env.agents, obs, strict=True):
+            max_range = agent.sensors[0]._max_range
+            assert (o["obs"][:, 4:] <= max_range + 1e-6).all()
     moved = (all_positions(env) - start)[:, : env.n_agents].norm(dim=-1)
     assert (moved > 0).all()
 
@@ -135,5 +138,5 @@ def test_same_seed_same_trajectory(make_env, scenario, n_adversaries):
     pos_b, rew_b = rollout(make_env, scenario, n_adversaries, seed=11)
     torch.testing.assert_close(pos_a, pos_b, rtol=0, atol=0)
     torch.testing.assert_close(rew_a, rew_b, rtol=0, atol=0)
-    pos_c, _ = rollout(make_env, scenario, n_adversaries, seed=12, steps=0)
-    assert not torch.equal(pos_a[0], pos_c[0])
+    pos_c, rew_c = rollout(make_env, scenario, n_adversaries, seed=12, steps=1)
+    assert not torch.equal(pos_a[:2], pos_c)

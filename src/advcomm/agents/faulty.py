@@ -73,12 +73,14 @@ class Faulty(AgentType):
         generator = self._generator_on(obs.device)
         own = obs.index_select(-2, adversaries)
         readings = own[..., self.corrupt_from :]
-        faulty = torch.rand(
-            readings.shape[:-1] + (1,), generator=generator, device=obs.device
-        ) < self.fault_prob
-        noise = torch.randn(
-            readings.shape, generator=generator, device=obs.device, dtype=obs.dtype
-        ) * self.noise_std
+        faulty = (
+            torch.rand((*readings.shape[:-1], 1), generator=generator, device=obs.device)
+            < self.fault_prob
+        )
+        noise = (
+            torch.randn(readings.shape, generator=generator, device=obs.device, dtype=obs.dtype)
+            * self.noise_std
+        )
         own = torch.cat([own[..., : self.corrupt_from], torch.where(faulty, noise, readings)], -1)
         return obs.index_copy(-2, adversaries, own)
 

@@ -27,7 +27,9 @@ class SelfInterested(AgentType):
 class Disruptive(AgentType):
     """Paid the negated team reward: −Σ cooperative task rewards."""
 
-    def adversary_reward(self, task_reward: Tensor, adversaries: Tensor, cooperative: Tensor) -> Tensor:
+    def adversary_reward(
+        self, task_reward: Tensor, adversaries: Tensor, cooperative: Tensor
+    ) -> Tensor:
         own = task_reward.index_select(-2, adversaries)
         return (-_team_reward(task_reward, cooperative)).expand_as(own)
 
@@ -35,6 +37,8 @@ class Disruptive(AgentType):
 class Malicious(AgentType):
     """Gains from its own task reward and from the team's losses: own − Σ cooperative."""
 
-    def adversary_reward(self, task_reward: Tensor, adversaries: Tensor, cooperative: Tensor) -> Tensor:
+    def adversary_reward(
+        self, task_reward: Tensor, adversaries: Tensor, cooperative: Tensor
+    ) -> Tensor:
         own = task_reward.index_select(-2, adversaries)
         return own - _team_reward(task_reward, cooperative)
