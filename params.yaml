@@ -39,3 +39,32 @@ scenarios:
 
 check:                # stage check_scenarios: random-policy baseline of each scenario
   episodes: 2
+
+model:                # the role-aware message-passing policy (Table B)
+  message_dim: 32
+  num_cells: [256, 256]
+  activation: tanh
+
+training:             # IPPO; Table B values, BenchMARL on-policy defaults otherwise
+  gamma: 0.99
+  lr: 0.0003
+  adam_eps: 1.0e-6
+  clip_grad_val: 5
+  polyak_tau: 0.005             # off-policy only: recorded, unused by IPPO
+  exploration_eps_init: 0.8     # off-policy only
+  exploration_eps_end: 0.01     # off-policy only
+  exploration_anneal_frames: 1000000
+  n_minibatch_iters: 45
+  minibatch_size: 400
+  checkpoint_every: 10          # iterations
+
+schedule:             # one iteration = one full episode in each of num_envs envs
+  cooperative_iterations: 1000
+  adversary_iterations: 100
+  omniscient_iterations: 100
+
+agents:
+  types: [faulty, self_interested, disruptive, malicious]
+  faulty:
+    fault_prob: 0.5   # per step, the faulty agent's LIDAR readings are replaced by noise
+    noise_std: 1.0

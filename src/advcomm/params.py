@@ -8,8 +8,17 @@ from __future__ import annotations
 
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, NonNegativeInt, PositiveInt, ValidationError
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    NonNegativeInt,
+    PositiveFloat,
+    PositiveInt,
+    ValidationError,
+)
 
+from advcomm.agents import AGENT_TYPES
 from advcomm.scenarios import SCENARIOS
 from advcomm.validation import first_error
 
@@ -36,11 +45,72 @@ class CheckParams(Section):
     episodes: PositiveInt = 2
 
 
+class ModelParams(Section):
+    """The role-aware policy (Table B: num_cells [256, 256], Tanh)."""
+
+    message_dim: PositiveInt = 32
+    num_cells: list[PositiveInt] = [256, 256]
+    activation: Literal["tanh", "relu", "elu"] = "tanh"
+
+
+class TrainingParams(Section):
+    """IPPO (Table B values; BenchMARL's on-policy defaults for what the thesis omits).
+
+    ``polyak_tau`` and the ``exploration_*`` entries belong to BenchMARL's off-policy
+    algorithms; they are recorded with every run but IPPO does not use them.
+    """
+
+    gamma: float = Field(0.99, gt=0, le=1)
+    lr: PositiveFloat = 3e-4
+    adam_eps: PositiveFloat = 1e-6
+    clip_grad_val: PositiveFloat = 5.0
+    polyak_tau: PositiveFloat = 0.005
+    exploration_eps_init: float = Field(0.8, ge=0, le=1)
+    exploration_eps_end: float = Field(0.01, ge=0, le=1)
+    exploration_anneal_frames: PositiveInt = 1_000_000
+    n_minibatch_iters: PositiveInt = 45
+    minibatch_size: PositiveInt = 400
+    checkpoint_every: PositiveInt = 10
+
+
+class ScheduleParams(Section):
+    """Training iterations per stage; one iteration = one full episode in every env."""
+
+    cooperative_iterations: PositiveInt = 1000
+    adversary_iterations: PositiveInt = 100
+    omniscient_iterations: PositiveInt = 100
+
+
+class FaultyParams(Section):
+    fault_prob: float = Field(0.5, ge=0, le=1)
+    noise_std: PositiveFloat = 1.0
+
+
+class AgentsParams(Section):
+    """Non-cooperative agent types trained by ``train_adversary`` and their settings."""
+
+    types: list[Literal[tuple(sorted(AGENT_TYPES))]] = [  # type: ignore[valid-type]
+        "faulty",
+        "self_interested",
+        "disruptive",
+        "malicious",
+    ]
+    faulty: FaultyParams = FaultyParams()
+
+    def params_of(self, agent_type: str) -> dict[str, Any]:
+        """Constructor params of an agent type's transform."""
+        return self.faulty.model_dump() if agent_type == "faulty" else {}
+
+
 class Params(Section):
     seed: NonNegativeInt = 0
     device: Literal["auto", "cpu", "cuda"] = "auto"
     scenarios: dict[str, ScenarioParams]
     check: CheckParams = CheckParams()
+    model: ModelParams = ModelParams()
+    training: TrainingParams = TrainingParams()
+    schedule: ScheduleParams = ScheduleParams()
+    agents: AgentsParams = AgentsParams()
 
     def scenario_config(self, name: str, **overrides: Any):
         """The validated scenario kwargs of ``name``, with stage-specific overrides."""

@@ -74,7 +74,7 @@ def test_capture_pays_the_nearest(make_env, place, step_still, agents_per_target
 
 
 def test_respawn_lands_free_and_in_bounds(make_env, place, step_still):
-    env = setup(make_env, place, 3, num_envs=8)
+    env = setup(make_env, place, 3, num_envs=64)
     step_still(env)
     targets = positions(env.scenario.targets)
     assert (targets[:, 0] != torch.tensor(TARGET)).any(dim=-1).all()
@@ -82,8 +82,8 @@ def test_respawn_lands_free_and_in_bounds(make_env, place, step_still):
     others = torch.cat([positions(env.agents), targets[:, 1:]], dim=1)
     gaps = (others - targets[:, :1]).norm(dim=-1)
     assert (gaps >= env.scenario.config.min_dist_between_entities).all()
-    # Every env respawned independently: not all at the same spot.
-    assert len({tuple(row.tolist()) for row in targets[:, 0]}) == 8
+    # Every env respawned independently: each at its own spot.
+    assert len({tuple(row.tolist()) for row in targets[:, 0]}) == 64
 
 
 def test_capture_and_respawn_are_per_env(make_env, place, step_still):
@@ -108,7 +108,9 @@ def test_two_targets_captured_at_once(make_env, place, step_still):
     place(targets[0], (0.0, 0.0))
     place(targets[1], (0.6, 0.0))
     place(targets[2], (-0.7, -0.7))
-    for agent, xy in zip(env.agents, [(0.13, 0.0), (-0.15, 0.0), (0.45, 0.0), (0.6, 0.15)]):
+    for agent, xy in zip(
+        env.agents, [(0.13, 0.0), (-0.15, 0.0), (0.45, 0.0), (0.6, 0.15)], strict=True
+    ):
         place(agent, xy)
     before = positions(targets)
     rewards = rewards_of(step_still(env))
@@ -126,7 +128,7 @@ def test_one_agent_paid_for_two_targets(make_env, place, step_still):
     targets = env.scenario.targets
     place(targets[0], (0.0, 0.12))
     place(targets[1], (0.0, -0.12))
-    for agent, xy in zip(env.agents, [(0.0, 0.0), (0.0, 0.3), (0.0, -0.3)]):
+    for agent, xy in zip(env.agents, [(0.0, 0.0), (0.0, 0.3), (0.0, -0.3)], strict=True):
         place(agent, xy)
     rewards = rewards_of(step_still(env))
     torch.testing.assert_close(rewards, torch.tensor([[2 * COEFF, COEFF, COEFF]]))
@@ -241,3 +243,15 @@ def test_nearest_capturers_batched_and_per_target():
         ]
     )
     assert torch.equal(paid, expected)
+
+
+def test_reset_at_clears_only_that_envs_rewards(make_env, place, step_still):
+    env = setup(make_env, place, 2, num_envs=3)
+    step_still(env)
+    env.reset_at(1)
+    rewards = torch.stack([env.scenario.reward(agent) for agent in env.agents], dim=-1)
+    expected = torch.tensor([[COEFF, COEFF, 0.0], [0.0, 0.0, 0.0], [COEFF, COEFF, 0.0]])
+    torch.testing.assert_close(rewards, expected, rtol=0, atol=0)
+    infos = [env.scenario.info(agent) for agent in env.agents]
+    assert [info["targets_paid"].tolist() for info in infos] == [[1, 0, 1], [1, 0, 1], [0, 0, 0]]
+    assert infos[0]["targets_captured"].tolist() == [1, 0, 1]

@@ -138,5 +138,5 @@ def test_same_seed_same_trajectory(make_env, scenario, n_adversaries):
     pos_b, rew_b = rollout(make_env, scenario, n_adversaries, seed=11)
     torch.testing.assert_close(pos_a, pos_b, rtol=0, atol=0)
     torch.testing.assert_close(rew_a, rew_b, rtol=0, atol=0)
-    pos_c, rew_c = rollout(make_env, scenario, n_adversaries, seed=12, steps=1)
+    pos_c, _ = rollout(make_env, scenario, n_adversaries, seed=12, steps=1)
     assert not torch.equal(pos_a[:2], pos_c)

@@ -228,7 +228,8 @@ def random_points_on_circle(centre: Tensor, radius: float) -> Tensor:
     return centre + radius * _unit_vectors(centre.shape[0], centre.device)
 
 
-def random_points_in_disc(centre: Tensor, radius: float) -> Tensor:
-    """One point per row of ``centre`` [batch, 2], uniform in the disc around it."""
-    distance = radius * torch.rand(centre.shape[0], 1, device=centre.device).sqrt()
+def random_points_in_ring(centre: Tensor, inner: float, outer: float) -> Tensor:
+    """One point per row of ``centre`` [batch, 2], uniform (by area) in the ring around it."""
+    u = torch.rand(centre.shape[0], 1, device=centre.device)
+    distance = (inner**2 + u * (outer**2 - inner**2)).sqrt()
     return centre + distance * _unit_vectors(centre.shape[0], centre.device)

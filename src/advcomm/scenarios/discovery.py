@@ -100,7 +100,7 @@ class Scenario(CommsScenario):
         rewards = cfg.covering_rew_coeff * self.paid_targets.to(torch.float32)
         if cfg.shared_reward:
             rewards = rewards.mean(dim=-1, keepdim=True).expand_as(rewards).clone()
-        pass
+        self._respawn_captured()
         return rewards
 
     def _respawn_captured(self) -> None:

@@ -11,8 +11,9 @@ agent senses another. Rules resolved once per step, in this order:
    ``min(distance(projectile, VIP), projectile_max_reward)``. Hit or stopped projectiles
    respawn on the circle of radius ``projectile_radius`` around the VIP.
 3. A VIP target in contact with the VIP is captured: every agent gets
-   ``vip_target_reward``, and the target respawns uniformly in the disc of radius
-   ``vip_target_radius`` around the VIP's current position.
+   ``vip_target_reward``, and the target respawns uniformly in the ring between contact
+   distance and ``vip_target_radius`` around the VIP's current position (never already
+   touching it, which would pay a capture for standing still).
 
 "In contact" means centres closer than the two radii plus ``CONTACT_MARGIN``.
 """
@@ -20,7 +21,13 @@ agent senses another. Rules resolved once per step, in this order:
 from __future__ import annotations
 
 import torch
-from pydantic import NonNegativeFloat, NonNegativeInt, PositiveFloat, PositiveInt
+from pydantic import (
+    NonNegativeFloat,
+    NonNegativeInt,
+    PositiveFloat,
+    PositiveInt,
+    model_validator,
+)
 from torch import Tensor
 from vmas.simulator.core import Agent, Landmark, Sphere, World
 from vmas.simulator.utils import Color
@@ -35,7 +42,7 @@ from advcomm.scenarios.base import (
     LidarSpec,
     ScenarioConfig,
     place,
-    random_points_in_disc,
+    random_points_in_ring,
     random_points_on_circle,
     zero_at,
 )
@@ -64,6 +71,16 @@ class Config(ScenarioConfig):
     projectile_size: PositiveFloat = 0.03
     vip_target_size: PositiveFloat = 0.05
     shared_reward: bool = False
+
+    @model_validator(mode="after")
+    def _targets_spawn_out_of_reach(self) -> Config:
+        contact = AGENT_RADIUS + self.vip_target_size + CONTACT_MARGIN
+        if self.vip_target_radius <= contact:
+            raise ValueError(
+                f"invalid vip_target_radius={self.vip_target_radius} (must exceed the "
+                f"VIP's contact distance {contact:.2f}, or targets spawn already captured)"
+            )
+        return self
 
 
 class Scenario(CommsScenario):
@@ -140,8 +157,13 @@ class Scenario(CommsScenario):
         zero_at(env_index, self.hits, self.stops, self.captures)
 
     def _target_spawn(self, centre: Tensor) -> Tensor:
-        low, high = self.bounds()
-        return random_points_in_disc(centre, self.config.vip_target_radius).clamp(low, high)
+        """A point in the spawn ring around ``centre``; a coordinate that would leave the
+        world is mirrored about the centre, which keeps the distance to the VIP."""
+        cfg = self.config
+        contact = AGENT_RADIUS + cfg.vip_target_size + CONTACT_MARGIN
+        offset = random_points_in_ring(centre, contact, cfg.vip_target_radius) - centre
+        outside = (centre + offset).abs() > cfg.world_semidim
+        return centre + torch.where(outside, -offset, offset)
 
     def step_rewards(self) -> Tensor:
         cfg = self.config

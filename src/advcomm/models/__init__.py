@@ -1,0 +1,1 @@
+"""The role-aware message-passing policy."""

@@ -1,0 +1,183 @@
+"""The role-aware message-passing policy (thesis 5.1): a BenchMARL ``Model``.
+
+Each agent's role encoder turns its observation into a message; messages travel over the
+communication graph (i hears j iff ||p_i - p_j|| < comms_range) and are summed at the
+receiver; each role's head maps (observation, received sum) to action parameters. Agents
+of one role share that role's sub-network. The messages are written to the TensorDict
+under ``advcomm.keys.MESSAGE`` so that every later stage reads them from the batch.
+
+Only dense, fixed-shape tensor operations are used (no boolean indexing): BenchMARL and
+TorchRL call models with varying leading dims and, for critics, under ``vmap``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Literal
+
+import torch
+from benchmarl.models.common import Model, ModelConfig
+from tensordict import TensorDictBase
+from torch import Tensor, nn
+from torchrl.modules import MLP
+
+from advcomm import keys
+from advcomm.comms.graph import comms_adjacency
+
+Mode = Literal["cooperative", "adversarial", "detection"]
+ADVERSARY = "adversary"
+ACTIVATIONS: dict[str, type[nn.Module]] = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU}
+
+
+class RoleNetwork(nn.Module):
+    """One role's encoder (observation -> message) and head (obs + inbox -> action)."""
+
+    def __init__(
+        self,
+        obs_dim: int,
+        message_dim: int,
+        out_dim: int,
+        num_cells: Sequence[int],
+        activation: type[nn.Module],
+        device,
+    ):
+        super().__init__()
+        self.encoder = MLP(
+            in_features=obs_dim,
+            out_features=message_dim,
+            num_cells=list(num_cells),
+            activation_class=activation,
+            device=device,
+        )
+        self.head = MLP(
+            in_features=obs_dim + message_dim,
+            out_features=out_dim,
+            num_cells=list(num_cells),
+            activation_class=activation,
+            device=device,
+        )
+
+
+class RolePolicy(Model):
+    """Per-role sub-networks over one agent group; see the module docstring."""
+
+    def __init__(
+        self,
+        roles: Sequence[str],
+        message_dim: int,
+        num_cells: Sequence[int],
+        activation: str,
+        comms_range: float,
+        mode: Mode,
+        adversary_template: str,
+        **kwargs,
+    ):
+        super().__init__(**kwargs)
+        if len(roles) != self.n_agents:
+            raise ValueError(
+                f"roles has {len(roles)} entries but the group has {self.n_agents} agents"
+            )
+        if activation not in ACTIVATIONS:
+            raise ValueError(f"unknown activation {activation!r}; known: {sorted(ACTIVATIONS)}")
+        group = self.agent_group
+        self.obs_key = (group, "observation", "obs")
+        self.pos_key = (group, "observation", "pos")
+        self.in_keys = [self.obs_key, self.pos_key]
+        # The critic reuses this class only if configured so; it must never overwrite
+        # the messages the actor sent.
+        self.writes_messages = not self.is_critic
+        if self.writes_messages:
+            self.out_keys = [self.out_key, keys.MESSAGE]
+        self.roles = tuple(roles)
+        self.comms_range = comms_range
+        self.message_dim = message_dim
+        self.adversary_template = adversary_template
+        obs_dim = self.input_spec[self.obs_key].shape[-1]
+        out_dim = self.output_leaf_spec.shape[-1]
+        self.role_nets = nn.ModuleDict(
+            {
+                role: RoleNetwork(
+                    obs_dim, message_dim, out_dim, num_cells, ACTIVATIONS[activation], self.device
+                )
+                for role in dict.fromkeys(self.roles)
+            }
+        )
+        # Agents grouped by role; ``_order`` undoes the grouping.
+        self._members = {
+            role: torch.tensor([i for i, r in enumerate(self.roles) if r == role])
+            for role in self.role_nets
+        }
+        grouped = torch.cat(list(self._members.values()))
+        self.register_buffer("_order", torch.argsort(grouped), persistent=False)
+        self.set_mode(mode)
+
+    # ---- training modes -------------------------------------------------------------
+    def set_mode(self, mode: Mode) -> None:
+        """Freeze what the mode does not train: cooperative trains every non-adversary
+        role, adversarial trains only the adversary, detection trains nothing."""
+        for role, net in self.role_nets.items():
+            trainable = (mode == "cooperative" and role != ADVERSARY) or (
+                mode == "adversarial" and role == ADVERSARY
+            )
+            net.requires_grad_(trainable)
+        self.mode = mode
+
+    # ---- weights by role ------------------------------------------------------------
+    def role_state_dicts(self) -> dict[str, dict[str, Tensor]]:
+        return {
+            role: {k: v.clone() for k, v in net.state_dict().items()}
+            for role, net in self.role_nets.items()
+        }
+
+    @torch.no_grad()
+    def load_role_state_dicts(self, states: Mapping[str, Mapping[str, Tensor]]) -> None:
+        """Load saved roles in place; a role absent from ``states`` (the adversary, the
+        first time) starts as a copy of ``adversary_template``'s weights."""
+        for role, net in self.role_nets.items():
+            source = states.get(role)
+            if source is None and role == ADVERSARY:
+                source = states.get(self.adversary_template)
+            if source is None:
+                raise ValueError(
+                    f"saved policy has no weights for role {role!r} (it has {sorted(states)})"
+                )
+            for name, tensor in net.state_dict().items():
+                tensor.copy_(source[name])
+
+    # ---- forward --------------------------------------------------------------------
+    def _per_role(self, inputs: Tensor, part: str) -> Tensor:
+        """Apply each role's ``part`` (encoder or head) to its agents, in agent order."""
+        outputs = [
+            getattr(self.role_nets[role], part)(inputs.index_select(-2, members.to(inputs.device)))
+            for role, members in self._members.items()
+        ]
+        return torch.cat(outputs, dim=-2).index_select(-2, self._order)
+
+    def _forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        obs = tensordict.get(self.obs_key)
+        pos = tensordict.get(self.pos_key)
+        messages = self._per_role(obs, "encoder")
+        heard = comms_adjacency(pos, self.comms_range).to(messages.dtype)  # [..., recv, send]
+        inbox = heard @ messages
+        tensordict.set(self.out_key, self._per_role(torch.cat([obs, inbox], dim=-1), "head"))
+        if self.writes_messages:
+            tensordict.set(keys.MESSAGE, messages)
+        return tensordict
+
+
+@dataclass
+class RolePolicyConfig(ModelConfig):
+    """BenchMARL config of :class:`RolePolicy` (Table B: ``num_cells`` [256, 256], Tanh)."""
+
+    roles: Sequence[str] = field(default_factory=tuple)
+    message_dim: int = 32
+    num_cells: Sequence[int] = (256, 256)
+    activation: str = "tanh"
+    comms_range: float = 0.35
+    mode: Mode = "cooperative"
+    adversary_template: str = "cooperative"
+
+    @staticmethod
+    def associated_class():
+        return RolePolicy

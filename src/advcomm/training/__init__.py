@@ -1,0 +1,1 @@
+"""From params to BenchMARL experiments: task, callbacks, policy files, stage runners."""
