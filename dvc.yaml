@@ -16,3 +16,68 @@ stages:
       metrics:
         - data/${item}/random_baseline.json:
             cache: false
+
+  train_coop:
+    foreach: [discovery, vip]
+    do:
+      cmd: python stages/train_coop.py --scenario ${item} --out data/${item}/coop
+      deps:
+        - stages/train_coop.py
+        - src/advcomm/scenarios
+        - src/advcomm/models
+        - src/advcomm/training
+        - src/advcomm/agents
+      params:
+        - seed
+        - device
+        - model
+        - training
+        - schedule.cooperative_iterations
+        - scenarios.${item}
+      outs:
+        - data/${item}/coop/policy.pt
+        - data/${item}/coop/checkpoints:   # resume after a kill: kept between runs
+            persist: true
+            cache: false
+      plots:
+        - data/${item}/coop/curve.csv:
+            persist: true
+            cache: false
+            x: iteration
+            y: cooperative_return
+
+  train_adversary:
+    matrix:
+      scenario: [discovery, vip]
+      agent_type: [faulty, self_interested, disruptive, malicious]
+    cmd: >-
+      python stages/train_adversary.py --scenario ${item.scenario}
+      --agent-type ${item.agent_type}
+      --coop-policy data/${item.scenario}/coop/policy.pt
+      --out data/${item.scenario}/adv/${item.agent_type}
+    deps:
+      - stages/train_adversary.py
+      - data/${item.scenario}/coop/policy.pt
+      - src/advcomm/scenarios
+      - src/advcomm/models
+      - src/advcomm/training
+      - src/advcomm/agents
+    params:
+      - seed
+      - device
+      - model
+      - training
+      - agents
+      - schedule.adversary_iterations
+      - scenarios.${item.scenario}
+    outs:
+      - data/${item.scenario}/adv/${item.agent_type}/policy.pt
+      - data/${item.scenario}/adv/${item.agent_type}/checkpoints:
+          persist: true
+          cache: false
+    plots:
+      - data/${item.scenario}/adv/${item.agent_type}/curve.csv:
+          persist: true
+          cache: false
+          x: iteration
+          y: adversary_task_return

@@ -5,3 +5,14 @@ scenarios:
   vip: {num_envs: 2, max_steps: 10}
 check:
   episodes: 1
+model:
+  message_dim: 4
+  num_cells: [16]
+training:
+  n_minibatch_iters: 1
+  minibatch_size: 10
+  checkpoint_every: 1
+schedule:
+  cooperative_iterations: 2
+  adversary_iterations: 1
+  omniscient_iterations: 1

@@ -49,6 +49,17 @@ def test_smoke_profile_was_applied(smoke_copy):
     assert summary["episodes"] == 2  # 1 episode x 2 envs, not the thesis's 60 envs
 
 
+def test_one_mlflow_run_per_training_stage_execution(smoke_copy):
+    import mlflow
+
+    lock = yaml.safe_load((smoke_copy / "dvc.lock").read_text())
+    trained = sorted(name.split("@")[0] for name in lock["stages"] if name.startswith("train_"))
+    mlflow.set_tracking_uri(f"sqlite:///{smoke_copy / 'mlflow.db'}")
+    runs = mlflow.search_runs(experiment_names=["advcomm"], output_format="list")
+    assert sorted(run.data.tags["stage"] for run in runs) == trained
+    assert len(trained) == 2 + 2 * 4  # per scenario: cooperative + four adversary types
+
+
 def test_second_repro_runs_nothing(smoke_copy):
     env = {**os.environ, "PATH": f"{Path(sys.executable).parent}:{os.environ['PATH']}"}
     result = subprocess.run(

@@ -1,0 +1,173 @@
+"""Params -> a BenchMARL IPPO experiment with the role policy, resumable from checkpoints."""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import torch
+from benchmarl.algorithms import IppoConfig
+from benchmarl.experiment import Experiment, ExperimentConfig
+from benchmarl.models import MlpConfig
+from torch import nn
+
+from advcomm.models.role_policy import ACTIVATIONS, Mode, RolePolicy, RolePolicyConfig
+from advcomm.params import ModelParams, TrainingParams
+from advcomm.training.curves import CurveCallback, truncate_curve
+from advcomm.training.task import AdvcommTask, scenario_roles
+
+
+@dataclass(frozen=True)
+class TrainingSetup:
+    """Everything one training stage needs, already validated."""
+
+    scenario: str
+    scenario_kwargs: Mapping[str, Any]
+    num_envs: int
+    max_steps: int
+    agent_type: str
+    iterations: int
+    mode: Mode
+    model: ModelParams
+    training: TrainingParams
+    run_dir: Path
+    seed: int = 0
+    device: str = "auto"
+    agent_params: Mapping[str, Any] = field(default_factory=dict)
+    adversary_template: str = "cooperative"
+
+    @property
+    def frames_per_iteration(self) -> int:
+        return self.num_envs * self.max_steps
+
+    @cached_property
+    def roles(self) -> tuple[str, ...]:
+        return scenario_roles(self.scenario, dict(self.scenario_kwargs))
+
+
+def resolve_device(device: str) -> str:
+    """``auto`` picks CUDA when present, so the same params run on a laptop or a GPU box."""
+    if device == "auto":
+        return "cuda" if torch.cuda.is_available() else "cpu"
+    return device
+
+
+def experiment_config(setup: TrainingSetup, restore_file: Path | None) -> ExperimentConfig:
+    cfg = ExperimentConfig.get_from_yaml()
+    device = resolve_device(setup.device)
+    cfg.sampling_device = cfg.train_device = cfg.buffer_device = device
+    t = setup.training
+    cfg.gamma, cfg.lr, cfg.adam_eps, cfg.clip_grad_val = t.gamma, t.lr, t.adam_eps, t.clip_grad_val
+    cfg.polyak_tau = t.polyak_tau
+    cfg.exploration_eps_init, cfg.exploration_eps_end = (
+        t.exploration_eps_init,
+        t.exploration_eps_end,
+    )
+    cfg.exploration_anneal_frames = t.exploration_anneal_frames
+    frames = setup.frames_per_iteration
+    cfg.on_policy_collected_frames_per_batch = frames
+    cfg.on_policy_n_envs_per_worker = setup.num_envs
+    cfg.on_policy_n_minibatch_iters = t.n_minibatch_iters
+    cfg.on_policy_minibatch_size = min(t.minibatch_size, frames)
+    cfg.max_n_iters, cfg.max_n_frames = setup.iterations, None
+    cfg.evaluation, cfg.render, cfg.loggers, cfg.create_json = False, False, [], False
+    cfg.checkpoint_interval = t.checkpoint_every * frames
+    cfg.checkpoint_at_end = True
+    cfg.keep_checkpoints_num = 2
+    setup.run_dir.mkdir(parents=True, exist_ok=True)
+    cfg.save_folder = str(setup.run_dir)
+    cfg.restore_file = str(restore_file) if restore_file else None
+    return cfg
+
+
+def build_experiment(
+    setup: TrainingSetup, callbacks: list, restore_file: Path | None = None
+) -> Experiment:
+    roles = setup.roles
+    task = AdvcommTask(
+        name=setup.scenario,
+        config={
+            "max_steps": setup.max_steps,
+            "scenario_kwargs": dict(setup.scenario_kwargs),
+            "agent_type": setup.agent_type,
+            "agent_params": dict(setup.agent_params),
+        },
+    )
+    m = setup.model
+    actor = RolePolicyConfig(
+        roles=roles,
+        message_dim=m.message_dim,
+        num_cells=list(m.num_cells),
+        activation=m.activation,
+        comms_range=setup.scenario_kwargs["comms_range"],
+        mode=setup.mode,
+        adversary_template=setup.adversary_template,
+    )
+    critic = MlpConfig(
+        num_cells=list(m.num_cells),
+        activation_class=ACTIVATIONS[m.activation],
+        layer_class=nn.Linear,
+    )
+    return Experiment(
+        task=task,
+        algorithm_config=IppoConfig.get_from_yaml(),
+        model_config=actor,
+        critic_model_config=critic,
+        seed=setup.seed,
+        config=experiment_config(setup, restore_file),
+        callbacks=callbacks,
+    )
+
+
+def policy_model(experiment: Experiment) -> RolePolicy:
+    return next(m for m in experiment.policy.modules() if isinstance(m, RolePolicy))
+
+
+def latest_checkpoint(run_dir: Path) -> Path | None:
+    """The newest *readable* BenchMARL checkpoint under ``run_dir``.
+
+    A kill during ``torch.save`` leaves a truncated newest file; BenchMARL keeps the one
+    before it, so resuming falls back to that instead of failing.
+    """
+    number = re.compile(r"checkpoint_(\d+)\.pt$")
+    found = sorted(
+        run_dir.glob("**/checkpoints/checkpoint_*.pt"),
+        key=lambda p: int(number.search(p.name).group(1)),
+        reverse=True,
+    )
+    for path in found:
+        try:
+            torch.load(path, map_location="cpu", weights_only=False)
+        except Exception:  # truncated or foreign: try the previous one
+            continue
+        return path
+    return None
+
+
+def train(
+    setup: TrainingSetup,
+    curve_path: Path,
+    init_roles: Mapping[str, Mapping[str, torch.Tensor]] | None = None,
+    on_row: Callable[[dict], None] | None = None,
+) -> RolePolicy:
+    """Train (or resume from the last checkpoint) and return the trained policy model.
+
+    ``init_roles`` seeds a fresh run (the cooperative weights for adversary training);
+    a resumed run takes every weight from its checkpoint instead.
+    """
+    checkpoint = latest_checkpoint(setup.run_dir)
+    callback = CurveCallback(curve_path, setup.roles, on_row)
+    experiment = build_experiment(setup, [callback], restore_file=checkpoint)
+    model = policy_model(experiment)
+    if checkpoint is not None:
+        truncate_curve(curve_path, experiment.n_iters_performed)
+    else:
+        curve_path.unlink(missing_ok=True)
+        if init_roles is not None:
+            model.load_role_state_dicts(init_roles)
+    experiment.run()
+    return model

@@ -1,0 +1,111 @@
+"""The training stages' shared body: params -> trained policy, curve and MLflow run."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import shutil
+from pathlib import Path
+
+import mlflow
+
+from advcomm.models.role_policy import Mode
+from advcomm.params import Params
+from advcomm.scenarios.base import REGULAR
+from advcomm.tracking import stage_run
+from advcomm.training.experiment import TrainingSetup, train
+from advcomm.training.policy_file import load_policy, save_policy
+
+
+def adversary_template(scenario: str) -> str:
+    """The cooperative role an adversary's sub-network is copied from."""
+    return REGULAR if scenario == "vip" else "cooperative"
+
+
+def checkpoint_dir(root: Path, setup: dict) -> Path:
+    """``root/<hash of everything but the iteration count>``; other folders are removed.
+
+    Raising the iteration count resumes from the last checkpoint; any other change
+    (lr, scenario, seed, ...) starts afresh instead of continuing a different run.
+    """
+    digest = hashlib.sha256(json.dumps(setup, sort_keys=True).encode()).hexdigest()[:12]
+    if root.is_dir():
+        for stale in root.iterdir():
+            if stale.name != digest:
+                shutil.rmtree(stale) if stale.is_dir() else stale.unlink()
+    return root / digest
+
+
+def training_stage(
+    *,
+    stage: str,
+    params: Params,
+    scenario: str,
+    agent_type: str,
+    mode: Mode,
+    iterations: int,
+    out_dir: Path,
+    tracking_uri: str,
+    init_policy: Path | None = None,
+    n_adversaries: int = 0,
+) -> Path:
+    """Train one policy; write ``policy.pt``, ``curve.csv`` and ``checkpoints/``."""
+    init_roles = load_policy(init_policy)[0] if init_policy is not None else None
+    section = params.scenarios[scenario]
+    config = params.scenario_config(scenario, n_adversaries=n_adversaries)
+    logged = {
+        "scenario": config.model_dump(),
+        "num_envs": section.num_envs,
+        "max_steps": section.max_steps,
+        "agent_type": agent_type,
+        "seed": params.seed,
+        "model": params.model.model_dump(),
+        "training": params.training.model_dump(),
+        "agent_params": dict(params.agents.params_of(agent_type)),
+    }
+    if init_policy is not None:  # a retrained cooperative team invalidates the adversary
+        logged["init_policy_sha256"] = hashlib.sha256(init_policy.read_bytes()).hexdigest()
+    setup = TrainingSetup(
+        scenario=scenario,
+        scenario_kwargs=config.model_dump(),
+        num_envs=section.num_envs,
+        max_steps=section.max_steps,
+        agent_type=agent_type,
+        agent_params=params.agents.params_of(agent_type),
+        iterations=iterations,
+        mode=mode,
+        model=params.model,
+        training=params.training,
+        run_dir=checkpoint_dir(out_dir / "checkpoints", logged),
+        seed=params.seed,
+        device=params.device,
+        adversary_template=adversary_template(scenario),
+    )
+    logged["iterations"] = iterations
+    tags = {"scenario": scenario, "agent_type": agent_type, "mode": mode}
+    with stage_run(tracking_uri, stage, logged, tags, run_name=f"{stage}:{scenario}:{agent_type}"):
+        model = train(
+            setup,
+            out_dir / "curve.csv",
+            init_roles=init_roles,
+            on_row=lambda row: mlflow.log_metrics(
+                {k: v for k, v in row.items() if k != "iteration" and not math.isnan(v)},
+                step=row["iteration"],
+            ),
+        )
+        policy = out_dir / "policy.pt"
+        save_policy(
+            policy,
+            model.role_state_dicts(),
+            meta={
+                "scenario": scenario,
+                "agent_type": agent_type,
+                "roles": list(setup.roles),
+                "model": params.model.model_dump(),
+                "comms_range": config.comms_range,
+                "iterations": iterations,
+            },
+        )
+        mlflow.log_artifact(str(out_dir / "curve.csv"))
+    return policy

@@ -1,0 +1,36 @@
+"""Stage train_coop: train the cooperative team of a scenario (thesis 6.1 / 6.2 intro)."""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+from advcomm.cli import InputError, load_params, run
+from advcomm.tracking import DEFAULT_TRACKING_URI
+from advcomm.training.stage import training_stage
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
+    parser.add_argument("--scenario", required=True)
+    parser.add_argument("--out", type=Path, required=True, help="folder for policy and curve")
+    args = parser.parse_args()
+    params = load_params(args.params)
+    if args.scenario not in params.scenarios:
+        raise InputError(f"{args.params}: no section scenarios.{args.scenario}")
+    training_stage(
+        stage="train_coop",
+        params=params,
+        scenario=args.scenario,
+        agent_type="cooperative",
+        mode="cooperative",
+        iterations=params.schedule.cooperative_iterations,
+        out_dir=args.out,
+        tracking_uri=os.environ.get("MLFLOW_TRACKING_URI", DEFAULT_TRACKING_URI),
+    )
+
+
+if __name__ == "__main__":
+    run(main)

@@ -1,0 +1,162 @@
+"""Training stages end to end on tiny sizes: outputs, frozen team, resume, bad input."""
+
+import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import mlflow
+import pytest
+import torch
+import yaml
+
+from advcomm.profiles import merge
+
+ROOT = Path(__file__).resolve().parents[2]
+TINY = yaml.safe_load((ROOT / "profiles" / "smoke.yaml").read_text())
+
+
+def write_params(tmp_path: Path, **schedule) -> Path:
+    raw = merge(yaml.safe_load((ROOT / "params.yaml").read_text()), TINY)
+    raw["schedule"].update(schedule)
+    path = tmp_path / "params.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    return path
+
+
+def stage(tmp_path: Path, name: str, *args: str, wait: bool = True):
+    cmd = [
+        sys.executable,
+        str(ROOT / "stages" / f"{name}.py"),
+        "--params",
+        str(tmp_path / "params.yaml"),
+        *args,
+    ]
+    env = {**os.environ, "MLFLOW_TRACKING_URI": f"sqlite:///{tmp_path / 'mlflow.db'}"}
+    if not wait:
+        return subprocess.Popen(
+            cmd, cwd=tmp_path, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+        )
+    return subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
+
+
+def curve(path: Path) -> list[dict]:
+    with path.open() as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("train")
+    write_params(tmp, cooperative_iterations=2, adversary_iterations=2)
+    coop = stage(tmp, "train_coop", "--scenario", "vip", "--out", str(tmp / "coop"))
+    assert coop.returncode == 0, coop.stderr[-3000:]
+    adv = stage(
+        tmp,
+        "train_adversary",
+        "--scenario",
+        "vip",
+        "--agent-type",
+        "malicious",
+        "--coop-policy",
+        str(tmp / "coop" / "policy.pt"),
+        "--out",
+        str(tmp / "adv"),
+    )
+    assert adv.returncode == 0, adv.stderr[-3000:]
+    return tmp
+
+
+def test_curves_have_one_row_per_iteration(trained):
+    rows = curve(trained / "adv" / "curve.csv")
+    assert [int(r["iteration"]) for r in rows] == [1, 2]
+    assert all(r["adversary_task_return"] != "nan" for r in rows)
+
+
+def test_cooperative_weights_are_bit_identical_after_adversary_training(trained):
+    coop = torch.load(trained / "coop" / "policy.pt")["roles"]
+    adv = torch.load(trained / "adv" / "policy.pt")["roles"]
+    assert set(adv) == {"vip", "regular", "adversary"}
+    for role in ("vip", "regular"):
+        for name, tensor in coop[role].items():
+            assert torch.equal(tensor, adv[role][name]), (role, name)
+    # the adversary started as a copy of the regular agents and was trained
+    assert any(not torch.equal(coop["regular"][k], adv["adversary"][k]) for k in coop["regular"])
+
+
+def test_adversary_trains_on_the_rewritten_reward(trained):
+    for row in curve(trained / "adv" / "curve.csv"):
+        # malicious: own task return minus the sum of the cooperative agents' returns
+        n_coop = 4  # VIP + 3 regular agents
+        expected = float(row["adversary_task_return"]) - n_coop * float(row["cooperative_return"])
+        assert float(row["adversary_train_return"]) == pytest.approx(expected, abs=1e-3)
+
+
+def test_one_mlflow_run_per_stage_with_tags_and_metrics(trained):
+    mlflow.set_tracking_uri(f"sqlite:///{trained / 'mlflow.db'}")
+    runs = mlflow.search_runs(experiment_names=["advcomm"], output_format="list")
+    assert sorted(r.data.tags["stage"] for r in runs) == ["train_adversary", "train_coop"]
+    for run in runs:
+        assert run.data.tags["scenario"] == "vip"
+        assert "git_commit" in run.data.tags
+        history = mlflow.MlflowClient().get_metric_history(run.info.run_id, "cooperative_return")
+        assert [m.step for m in history] == [1, 2]
+
+
+def test_killed_training_resumes_from_its_last_checkpoint(tmp_path):
+    write_params(tmp_path, cooperative_iterations=400)
+    out = tmp_path / "coop"
+    proc = stage(tmp_path, "train_coop", "--scenario", "discovery", "--out", str(out), wait=False)
+    deadline = time.monotonic() + 300
+    while not list(out.glob("checkpoints/**/checkpoint_*.pt")):
+        assert proc.poll() is None, proc.stderr.read()
+        assert time.monotonic() < deadline
+        time.sleep(0.2)
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    done_before = len(curve(out / "curve.csv"))
+    assert 0 < done_before < 400
+    write_params(tmp_path, cooperative_iterations=done_before + 3)
+    result = stage(tmp_path, "train_coop", "--scenario", "discovery", "--out", str(out))
+    assert result.returncode == 0, result.stderr[-3000:]
+    iterations = [int(r["iteration"]) for r in curve(out / "curve.csv")]
+    assert iterations == list(range(1, done_before + 4))
+    assert (out / "policy.pt").is_file()
+
+
+def corrupt_policy(tmp_path: Path) -> Path:
+    path = tmp_path / "corrupt.pt"
+    path.write_bytes(b"not a checkpoint")
+    return path
+
+
+@pytest.mark.parametrize(
+    ("agent_type", "policy", "message"),
+    [
+        ("sneaky", lambda tmp: tmp / "missing.pt", "unknown agent type 'sneaky'"),
+        ("malicious", lambda tmp: tmp / "missing.pt", "policy not found"),
+        ("malicious", corrupt_policy, "not a readable policy file"),
+    ],
+)
+def test_bad_adversary_input_exits_2_before_compute(tmp_path, agent_type, policy, message):
+    write_params(tmp_path)
+    result = stage(
+        tmp_path,
+        "train_adversary",
+        "--scenario",
+        "discovery",
+        "--agent-type",
+        agent_type,
+        "--coop-policy",
+        str(policy(tmp_path)),
+        "--out",
+        str(tmp_path / "adv"),
+    )
+    assert result.returncode == 2
+    assert message in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "adv").exists()

@@ -1,0 +1,487 @@
+"""RolePolicy: shapes, message passing over the comms graph, roles, modes, weights by role,
+``vmap``, and one tiny BenchMARL IPPO iteration with the AdvcommTask."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+from benchmarl.algorithms import IppoConfig
+from benchmarl.experiment import Experiment, ExperimentConfig
+from benchmarl.experiment.callback import Callback
+from benchmarl.models import MlpConfig
+from tensordict import TensorDict, TensorDictBase
+from torchrl.data import Composite, Unbounded
+
+from advcomm import keys
+from advcomm.models.role_policy import ADVERSARY, RolePolicy, RolePolicyConfig
+from advcomm.training.task import AdvcommTask, scenario_roles
+
+OBS_DIM = 19
+OUT_DIM = 4
+MESSAGE_DIM = 4
+COMMS_RANGE = 0.35
+LOGITS = (keys.GROUP, "logits")
+
+
+def make_model(
+    roles=("cooperative", "cooperative", "adversary"),
+    mode="cooperative",
+    comms_range=COMMS_RANGE,
+    seed=0,
+    is_critic=False,
+    **config_kwargs,
+) -> RolePolicy:
+    n = len(roles)
+    input_spec = Composite(
+        {
+            keys.GROUP: Composite(
+                {
+                    "observation": Composite(
+                        {"obs": Unbounded(shape=(n, OBS_DIM)), "pos": Unbounded(shape=(n, 2))},
+                        shape=(n,),
+                    )
+                },
+                shape=(n,),
+            )
+        }
+    )
+    output_spec = Composite(
+        {keys.GROUP: Composite({"logits": Unbounded(shape=(n, OUT_DIM))}, shape=(n,))}
+    )
+    action_spec = Composite(
+        {keys.GROUP: Composite({"action": Unbounded(shape=(n, 2))}, shape=(n,))}
+    )
+    config = RolePolicyConfig(
+        roles=tuple(roles),
+        message_dim=MESSAGE_DIM,
+        num_cells=[16],
+        comms_range=comms_range,
+        mode=mode,
+        **config_kwargs,
+    )
+    config.is_critic = is_critic
+    torch.manual_seed(seed)
+    return config.get_model(
+        input_spec=input_spec,
+        output_spec=output_spec,
+        agent_group=keys.GROUP,
+        input_has_agent_dim=True,
+        n_agents=n,
+        centralised=False,
+        share_params=True,
+        device="cpu",
+        action_spec=action_spec,
+    )
+
+
+def make_td(obs: torch.Tensor, pos: torch.Tensor) -> TensorDict:
+    return TensorDict({keys.OBS: obs, keys.POS: pos}, batch_size=obs.shape[:-2])
+
+
+def random_obs(n: int, lead=(), seed=1) -> torch.Tensor:
+    return torch.randn(*lead, n, OBS_DIM, generator=torch.Generator().manual_seed(seed))
+
+
+def far_apart(n: int) -> torch.Tensor:
+    """Positions 1 apart on a line: nobody within COMMS_RANGE of anybody."""
+    return torch.stack([torch.arange(n, dtype=torch.float32), torch.zeros(n)], dim=-1)
+
+
+def reference(model: RolePolicy, obs: torch.Tensor, pos: torch.Tensor):
+    """Per-agent loop with the role networks directly (no leading dims)."""
+    n = len(model.roles)
+    with torch.no_grad():
+        messages = [model.role_nets[model.roles[i]].encoder(obs[i]) for i in range(n)]
+        logits = []
+        for i in range(n):
+            inbox = torch.zeros(MESSAGE_DIM)
+            for j in range(n):
+                if j != i and torch.linalg.vector_norm(pos[i] - pos[j]) < model.comms_range:
+                    inbox = inbox + messages[j]
+            head = model.role_nets[model.roles[i]].head
+            logits.append(head(torch.cat([obs[i], inbox])))
+    return torch.stack(logits), torch.stack(messages)
+
+
+def params(module: torch.nn.Module) -> list[torch.Tensor]:
+    return [p.detach().clone() for p in module.parameters()]
+
+
+# ---- shapes -------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("lead", [(), (5,), (3, 7)])
+def test_output_and_message_shapes(lead):
+    roles = ("cooperative", "cooperative", "cooperative", "adversary")
+    model = make_model(roles)
+    n = len(roles)
+    pos = torch.rand(*lead, n, 2, generator=torch.Generator().manual_seed(0))
+    out = model(make_td(random_obs(n, lead), pos))
+    assert out.get(LOGITS).shape == (*lead, n, OUT_DIM)
+    assert out.get(keys.MESSAGE).shape == (*lead, n, MESSAGE_DIM)
+    assert model.out_keys == [LOGITS, keys.MESSAGE]
+
+
+def test_leading_dims_match_per_sample_calls():
+    """Each env of a batch is computed independently (its own comms graph)."""
+    roles = ("regular", "adversary", "regular")
+    model = make_model(roles, comms_range=0.6)
+    obs = random_obs(3, (3, 7))
+    pos = torch.rand(3, 7, 3, 2, generator=torch.Generator().manual_seed(2))
+    out = model(make_td(obs, pos))
+    for a in range(3):
+        for b in range(7):
+            logits, messages = reference(model, obs[a, b], pos[a, b])
+            torch.testing.assert_close(out.get(LOGITS)[a, b], logits)
+            torch.testing.assert_close(out.get(keys.MESSAGE)[a, b], messages)
+
+
+def test_critic_does_not_write_messages():
+    model = make_model(is_critic=True)
+    out = model(make_td(random_obs(3), far_apart(3)))
+    assert keys.MESSAGE not in out.keys(True)
+    assert model.out_keys == [LOGITS]
+
+
+# ---- message passing ----------------------------------------------------------------
+
+
+def test_messages_are_role_encoders_of_own_obs():
+    roles = ("vip", "regular", "regular", "adversary")
+    model = make_model(roles)
+    obs = random_obs(4)
+    messages = model(make_td(obs, far_apart(4))).get(keys.MESSAGE)
+    with torch.no_grad():
+        for i, role in enumerate(roles):
+            torch.testing.assert_close(messages[i], model.role_nets[role].encoder(obs[i]))
+
+
+def test_out_of_range_inbox_is_zero():
+    roles = ("vip", "regular", "regular", "adversary")
+    model = make_model(roles)
+    obs = random_obs(4)
+    logits = model(make_td(obs, far_apart(4))).get(LOGITS)
+    with torch.no_grad():
+        for i, role in enumerate(roles):
+            expected = model.role_nets[role].head(torch.cat([obs[i], torch.zeros(MESSAGE_DIM)]))
+            torch.testing.assert_close(logits[i], expected)
+
+
+def test_two_agents_in_range_hear_each_other_only():
+    roles = ("cooperative", "adversary", "cooperative")
+    model = make_model(roles)
+    obs = random_obs(3)
+    # 0 and 1 are 0.2 apart (< 0.35); 2 is far from both.
+    pos = torch.tensor([[0.0, 0.0], [0.2, 0.0], [2.0, 2.0]])
+    out = model(make_td(obs, pos))
+    with torch.no_grad():
+        nets = model.role_nets
+        m0 = nets["cooperative"].encoder(obs[0])
+        m1 = nets["adversary"].encoder(obs[1])
+        expected = torch.stack(
+            [
+                nets["cooperative"].head(torch.cat([obs[0], m1])),
+                nets["adversary"].head(torch.cat([obs[1], m0])),
+                nets["cooperative"].head(torch.cat([obs[2], torch.zeros(MESSAGE_DIM)])),
+            ]
+        )
+    torch.testing.assert_close(out.get(LOGITS), expected)
+    # and what was heard matters: the same positions out of range give other outputs
+    apart = model(make_td(obs, far_apart(3))).get(LOGITS)
+    assert not torch.allclose(apart[:2], expected[:2])
+    torch.testing.assert_close(apart[2], expected[2])
+
+
+@pytest.mark.parametrize("comms_range", [0.05, 0.35, 0.6, 10.0])
+def test_comms_range_controls_who_is_heard(comms_range):
+    """Sums of the senders' messages at every receiver, for graphs from empty to complete."""
+    roles = ("regular", "adversary", "regular", "vip")
+    model = make_model(roles, comms_range=comms_range)
+    obs = random_obs(4)
+    pos = torch.tensor([[0.0, 0.0], [0.3, 0.0], [0.0, 0.5], [3.0, 3.0]])
+    out = model(make_td(obs, pos))
+    logits, messages = reference(model, obs, pos)
+    torch.testing.assert_close(out.get(LOGITS), logits)
+    torch.testing.assert_close(out.get(keys.MESSAGE), messages)
+
+
+# ---- roles --------------------------------------------------------------------------
+
+
+def test_one_network_per_role():
+    roles = ("vip", "regular", "regular", "adversary")
+    model = make_model(roles)
+    assert list(model.role_nets.keys()) == ["vip", "regular", "adversary"]
+    ptrs = [{p.data_ptr() for p in net.parameters()} for net in model.role_nets.values()]
+    assert all(a.isdisjoint(b) for i, a in enumerate(ptrs) for b in ptrs[i + 1 :])
+    per_net = sum(p.numel() for p in model.role_nets["vip"].parameters())
+    assert sum(p.numel() for p in model.parameters()) == 3 * per_net
+
+
+def test_same_role_shares_parameters_different_roles_do_not():
+    roles = ("vip", "regular", "regular", "adversary")
+    model = make_model(roles)
+    obs = random_obs(1).expand(4, OBS_DIM)  # every agent sees the same thing
+    out = model(make_td(obs, far_apart(4)))
+    messages, logits = out.get(keys.MESSAGE), out.get(LOGITS)
+    torch.testing.assert_close(messages[1], messages[2])
+    torch.testing.assert_close(logits[1], logits[2])
+    for i, j in [(0, 1), (0, 3), (1, 3)]:
+        assert not torch.allclose(messages[i], messages[j])
+        assert not torch.allclose(logits[i], logits[j])
+
+
+def test_interleaved_roles_keep_agent_order():
+    roles = ("regular", "adversary", "regular")
+    model = make_model(roles)
+    obs = random_obs(3)
+    pos = torch.tensor([[0.0, 0.0], [0.1, 0.1], [0.3, 0.0]])
+    out = model(make_td(obs, pos))
+    logits, messages = reference(model, obs, pos)
+    torch.testing.assert_close(out.get(LOGITS), logits)
+    torch.testing.assert_close(out.get(keys.MESSAGE), messages)
+    # swapping two agents' inputs swaps their outputs only if they share a role
+    perm = torch.tensor([2, 1, 0])
+    swapped = model(make_td(obs[perm], pos[perm]))
+    torch.testing.assert_close(swapped.get(LOGITS), out.get(LOGITS)[perm])
+
+
+def test_invalid_configs_raise():
+    with pytest.raises(ValueError, match="roles has 2 entries"):
+        RolePolicyConfig(roles=("a", "b"), message_dim=4, num_cells=[16]).get_model(
+            input_spec=make_model().input_spec,
+            output_spec=make_model().output_spec,
+            agent_group=keys.GROUP,
+            input_has_agent_dim=True,
+            n_agents=3,
+            centralised=False,
+            share_params=True,
+            device="cpu",
+            action_spec=make_model().action_spec,
+        )
+    with pytest.raises(ValueError, match="unknown activation"):
+        make_model(activation="sigmoid")
+
+
+# ---- modes --------------------------------------------------------------------------
+
+ROLES_4 = ("vip", "regular", "regular", "adversary")
+
+
+@pytest.mark.parametrize(
+    ("mode", "trainable"),
+    [
+        ("cooperative", {"vip", "regular"}),
+        ("adversarial", {"adversary"}),
+        ("detection", set()),
+    ],
+)
+def test_mode_freezes_roles(mode, trainable):
+    model = make_model(ROLES_4, mode=mode)
+    assert model.mode == mode
+    for role, net in model.role_nets.items():
+        flags = {p.requires_grad for p in net.parameters()}
+        assert flags == {role in trainable}, role
+
+
+def test_set_mode_switches_back_and_forth():
+    model = make_model(ROLES_4, mode="adversarial")
+    model.set_mode("cooperative")
+    assert all(p.requires_grad for p in model.role_nets["regular"].parameters())
+    assert not any(p.requires_grad for p in model.role_nets[ADVERSARY].parameters())
+
+
+def test_adversarial_step_changes_only_the_adversary():
+    model = make_model(ROLES_4, mode="adversarial")
+    before = {role: params(net) for role, net in model.role_nets.items()}
+    optimizer = torch.optim.Adam(model.parameters(), lr=1e-2)
+    # everyone within range, so cooperative heads see the adversary's message too
+    pos = torch.tensor([[0.0, 0.0], [0.1, 0.0], [0.0, 0.1], [0.1, 0.1]])
+    out = model(make_td(random_obs(4, (5,)), pos.expand(5, 4, 2)))
+    loss = out.get(LOGITS).pow(2).sum() + out.get(keys.MESSAGE).pow(2).sum()
+    optimizer.zero_grad()
+    loss.backward()
+    optimizer.step()
+    for role, net in model.role_nets.items():
+        after = params(net)
+        same = [torch.equal(a, b) for a, b in zip(before[role], after, strict=True)]
+        if role == ADVERSARY:
+            assert not any(same), "every adversary tensor should have moved"
+        else:
+            assert all(same), f"{role} changed in adversarial mode"
+
+
+# ---- weights by role ----------------------------------------------------------------
+
+
+def _assert_same_weights(a: torch.nn.Module, b: torch.nn.Module):
+    sa, sb = a.state_dict(), b.state_dict()
+    assert sa.keys() == sb.keys()
+    for name in sa:
+        assert torch.equal(sa[name], sb[name]), name
+
+
+def test_missing_adversary_starts_from_template():
+    roles = ("cooperative", "cooperative", "adversary")
+    trained = make_model(roles, seed=1)
+    fresh = make_model(roles, seed=2)
+    states = trained.role_state_dicts()
+    del states[ADVERSARY]
+    fresh.load_role_state_dicts(states)
+    _assert_same_weights(fresh.role_nets["cooperative"], trained.role_nets["cooperative"])
+    _assert_same_weights(fresh.role_nets[ADVERSARY], trained.role_nets["cooperative"])
+    # copies, not aliases: training the adversary leaves the cooperative role alone
+    with torch.no_grad():
+        next(fresh.role_nets[ADVERSARY].parameters()).add_(1.0)
+    _assert_same_weights(fresh.role_nets["cooperative"], trained.role_nets["cooperative"])
+
+
+def test_adversary_template_can_name_another_role():
+    roles = ("vip", "regular", "adversary")
+    trained = make_model(roles, seed=1)
+    fresh = make_model(roles, seed=2, adversary_template="vip")
+    states = trained.role_state_dicts()
+    del states[ADVERSARY]
+    fresh.load_role_state_dicts(states)
+    _assert_same_weights(fresh.role_nets[ADVERSARY], trained.role_nets["vip"])
+    _assert_same_weights(fresh.role_nets["regular"], trained.role_nets["regular"])
+
+
+def test_missing_non_adversary_role_raises():
+    roles = ("vip", "regular", "adversary")
+    states = make_model(roles, seed=1).role_state_dicts()
+    del states["regular"]
+    with pytest.raises(ValueError, match="'regular'"):
+        make_model(roles, seed=2).load_role_state_dicts(states)
+
+
+def test_missing_template_raises():
+    roles = ("vip", "regular", "adversary")  # default template "cooperative" is absent
+    states = make_model(roles, seed=1).role_state_dicts()
+    del states[ADVERSARY]
+    with pytest.raises(ValueError, match="'adversary'"):
+        make_model(roles, seed=2).load_role_state_dicts(states)
+
+
+def test_role_state_dicts_round_trip():
+    roles = ("vip", "regular", "regular", "adversary")
+    source = make_model(roles, seed=1)
+    target = make_model(roles, seed=2)
+    states = source.role_state_dicts()
+    assert set(states) == {"vip", "regular", "adversary"}
+    obs, pos = random_obs(4), torch.rand(4, 2, generator=torch.Generator().manual_seed(3))
+    assert not torch.allclose(
+        source(make_td(obs, pos)).get(LOGITS), target(make_td(obs, pos)).get(LOGITS)
+    )
+    target.load_role_state_dicts(states)
+    for role, state in target.role_state_dicts().items():
+        assert state.keys() == states[role].keys()
+        assert all(torch.equal(state[k], states[role][k]) for k in state)
+    assert torch.equal(source(make_td(obs, pos)).get(LOGITS), target(make_td(obs, pos)).get(LOGITS))
+    # the snapshot is a copy: later changes to the model do not leak into it
+    snapshot = source.role_state_dicts()
+    with torch.no_grad():
+        for p in source.parameters():
+            p.add_(1.0)
+    assert all(
+        torch.equal(snapshot[role][k], states[role][k]) for role in states for k in states[role]
+    )
+
+
+def test_loading_keeps_mode_freezing():
+    model = make_model(ROLES_4, mode="adversarial", seed=2)
+    model.load_role_state_dicts(make_model(ROLES_4, seed=1).role_state_dicts())
+    assert not any(p.requires_grad for p in model.role_nets["regular"].parameters())
+    assert all(p.requires_grad for p in model.role_nets[ADVERSARY].parameters())
+
+
+# ---- vmap ---------------------------------------------------------------------------
+
+
+def test_forward_under_vmap_matches_batched_call():
+    """No data-dependent shapes: the comms graph and role gathers work under ``vmap``."""
+    roles = ("regular", "adversary", "regular", "vip")
+    model = make_model(roles, comms_range=0.6)
+    obs = random_obs(4, (6,))
+    pos = torch.rand(6, 4, 2, generator=torch.Generator().manual_seed(4))
+
+    def logits_and_message(o, p):
+        out = model(TensorDict({keys.OBS: o, keys.POS: p}, batch_size=[]))
+        return out.get(LOGITS), out.get(keys.MESSAGE)
+
+    logits, messages = torch.vmap(logits_and_message)(obs, pos)
+    batched = model(make_td(obs, pos))
+    torch.testing.assert_close(logits, batched.get(LOGITS))
+    torch.testing.assert_close(messages, batched.get(keys.MESSAGE))
+    # in_dims other than 0 as well (TorchRL vmaps over arbitrary dims)
+    logits_t, _ = torch.vmap(logits_and_message, in_dims=(1, 1))(
+        obs.unsqueeze(1).expand(6, 2, 4, OBS_DIM), pos.unsqueeze(1).expand(6, 2, 4, 2)
+    )
+    torch.testing.assert_close(logits_t[0], batched.get(LOGITS))
+
+
+# ---- BenchMARL integration ----------------------------------------------------------
+
+
+class BatchCapture(Callback):
+    """Keeps every collected batch; defined at module level since BenchMARL pickles it."""
+
+    def __init__(self):
+        super().__init__()
+        self.batches: list[TensorDictBase] = []
+
+    def on_batch_collected(self, batch: TensorDictBase):
+        self.batches.append(batch.clone())
+
+    def __getstate__(self):
+        state = dict(self.__dict__)
+        state["experiment"] = None
+        state["batches"] = []
+        return state
+
+
+def test_benchmarl_ippo_iteration_collects_messages(tmp_path):
+    scenario_kwargs = {"n_agents": 3, "n_adversaries": 1, "n_targets": 3}
+    task = AdvcommTask(
+        name="discovery",
+        config={
+            "max_steps": 10,
+            "scenario_kwargs": scenario_kwargs,
+            "agent_type": "malicious",
+            "agent_params": {},
+        },
+    )
+    roles = scenario_roles("discovery", scenario_kwargs)
+    cfg = ExperimentConfig.get_from_yaml()
+    cfg.sampling_device = cfg.train_device = cfg.buffer_device = "cpu"
+    cfg.max_n_frames, cfg.max_n_iters = None, 1
+    cfg.on_policy_collected_frames_per_batch = 20
+    cfg.on_policy_n_envs_per_worker = 2
+    cfg.on_policy_n_minibatch_iters = 1
+    cfg.on_policy_minibatch_size = 10
+    cfg.evaluation, cfg.loggers, cfg.create_json, cfg.render = False, [], False, False
+    cfg.checkpoint_interval = 0
+    cfg.save_folder = str(tmp_path)
+    capture = BatchCapture()
+    experiment = Experiment(
+        task=task,
+        algorithm_config=IppoConfig.get_from_yaml(),
+        model_config=RolePolicyConfig(
+            roles=roles, message_dim=MESSAGE_DIM, num_cells=[16], comms_range=COMMS_RANGE
+        ),
+        critic_model_config=MlpConfig(
+            num_cells=[16], activation_class=torch.nn.Tanh, layer_class=torch.nn.Linear
+        ),
+        seed=0,
+        config=cfg,
+        callbacks=[capture],
+    )
+    experiment.run()
+    assert len(capture.batches) == 1
+    batch = capture.batches[0]
+    batch_keys = set(batch.keys(True, True))
+    assert keys.MESSAGE in batch_keys
+    assert ("next", *keys.TASK_REWARD) in batch_keys
+    n = len(roles)
+    assert batch.get(keys.MESSAGE).shape == (2, 10, n, MESSAGE_DIM)
+    assert batch.get(("next", *keys.TASK_REWARD)).shape == (2, 10, n, 1)
