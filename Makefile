@@ -8,7 +8,7 @@ export PATH := $(abspath $(VENV))/bin:$(PATH)
 export MLFLOW_TRACKING_URI ?= sqlite:///mlflow.db
 
 .DEFAULT_GOAL := help
-.PHONY: help install test lint reproduce smoke mlflow-ui clean
+.PHONY: help install test lint reproduce smoke demo mlflow-ui clean
 
 help: ## list the targets
 	@grep -hE '^[a-zA-Z0-9_.-]+:.*## ' $(MAKEFILE_LIST) | \
@@ -36,6 +36,9 @@ reproduce: $(STAMP) ## rebuild every result with `dvc repro` (params.yaml, thesi
 
 smoke: $(STAMP) ## the whole DAG on the smoke profile, in a throw-away copy
 	tools/smoke.sh
+
+demo: $(STAMP) ## the DAG on the demo profile (learns visibly on a CPU) in ./demo-run
+	tools/smoke.sh $(CURDIR)/demo-run profiles/demo.yaml
 
 mlflow-ui: $(STAMP) ## open the MLflow UI on the local tracking store
 	$(VENV)/bin/mlflow ui --backend-store-uri $(MLFLOW_TRACKING_URI)
