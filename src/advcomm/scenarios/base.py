@@ -139,6 +139,21 @@ class CommsScenario(BaseScenario, abc.ABC):
         self._roles.append(role)
         return agent
 
+    def add_team_and_adversaries(
+        self,
+        world: World,
+        role: str,
+        count: int,
+        lidar: LidarSpec,
+        max_speed: float | None = None,
+    ) -> None:
+        """``count`` agents ``agent_<i>`` of ``role``, then ``n_adversaries`` agents
+        ``adversary_<i>`` with the same body and sensors (adversaries always come last)."""
+        for i in range(count):
+            self.add_agent(world, f"agent_{i}", role, lidar, max_speed)
+        for i in range(self.config.n_adversaries):
+            self.add_agent(world, f"adversary_{i}", ADVERSARY, lidar, max_speed)
+
     @property
     def roles(self) -> tuple[str, ...]:
         """Role of each agent, in the order of ``world.agents`` (adversaries last)."""

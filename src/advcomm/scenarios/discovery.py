@@ -15,7 +15,6 @@ from vmas.simulator.core import Agent, Landmark, Sphere, World
 from vmas.simulator.utils import Color, ScenarioUtils
 
 from advcomm.scenarios.base import (
-    ADVERSARY,
     AGENT_RADIUS,
     COOPERATIVE,
     CommsScenario,
@@ -57,13 +56,8 @@ class Scenario(CommsScenario):
 
     def build(self, world: World) -> None:
         cfg = self.config
-        for role, prefix, count in (
-            (COOPERATIVE, "agent", cfg.n_agents),
-            (ADVERSARY, "adversary", cfg.n_adversaries),
-        ):
-            for i in range(count):
-                lidar = LidarSpec(cfg.n_lidar_rays, cfg.lidar_range, sees="target")
-                self.add_agent(world, f"{prefix}_{i}", role, lidar)
+        lidar = LidarSpec(cfg.n_lidar_rays, cfg.lidar_range, sees="target")
+        self.add_team_and_adversaries(world, COOPERATIVE, cfg.n_agents, lidar)
         self.targets = [
             Landmark(
                 name=f"target_{i}",

@@ -33,7 +33,6 @@ from vmas.simulator.core import Agent, Landmark, Sphere, World
 from vmas.simulator.utils import Color
 
 from advcomm.scenarios.base import (
-    ADVERSARY,
     AGENT_RADIUS,
     CONTACT_MARGIN,
     REGULAR,
@@ -93,13 +92,8 @@ class Scenario(CommsScenario):
         cfg = self.config
         vip_lidar = LidarSpec(cfg.vip_n_rays, cfg.vip_lidar_range, sees="vip_target")
         self.vip = self.add_agent(world, "vip", VIP, vip_lidar, max_speed=cfg.vip_agent_speed)
-        for role, prefix, count in (
-            (REGULAR, "agent", cfg.n_agents),
-            (ADVERSARY, "adversary", cfg.n_adversaries),
-        ):
-            for i in range(count):
-                lidar = LidarSpec(cfg.regular_n_rays, cfg.lidar_range, sees="projectile")
-                self.add_agent(world, f"{prefix}_{i}", role, lidar, max_speed=cfg.agents_speed)
+        lidar = LidarSpec(cfg.regular_n_rays, cfg.lidar_range, sees="projectile")
+        self.add_team_and_adversaries(world, REGULAR, cfg.n_agents, lidar, cfg.agents_speed)
         shielders = set(world.agents[1:])
         # LIDAR only casts at collidable entities, so projectiles and targets collide,
         # but each only with the agents that may sense it: all else passes through.
