@@ -68,3 +68,6 @@ agents:
   faulty:
     fault_prob: 0.5   # per step, the faulty agent's LIDAR readings are replaced by noise
     noise_std: 1.0
+
+collect:              # stage collect_messages: deterministic evaluation rollouts
+  episodes: 100

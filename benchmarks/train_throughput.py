@@ -5,11 +5,12 @@ Measured, on the same ``AdvcommTask`` (same scenario, ``num_envs``, ``max_steps`
 
 (a) ours: ``build_experiment(TrainingSetup(agent_type="cooperative", mode="cooperative"))``,
     i.e. the role-aware message-passing ``RolePolicy`` actor and an MLP critic;
-(b) baseline: BenchMARL's own ``Experiment`` with its ``GnnConfig`` actor
-    (``topology="full"``, no self loops, one ``GraphConv`` with ``aggr="add"``) and the
-    same MLP critic. ``topology="from_pos"`` (the graph our comms range would give) needs
-    ``pyg-lib`` or ``torch_cluster`` for ``radius_graph``; neither is installed, so the
-    baseline uses the fully connected graph.
+(b) baseline: plain BenchMARL at the same sizes, a ``SequenceModelConfig`` of an MLP
+    encoder (``--num-cells``, out ``--message-dim``), BenchMARL's ``GnnConfig``
+    (``topology="full"``, no self loops, ``GraphConv`` with ``aggr="add"``) and an MLP
+    head, with the same MLP critic. ``topology="from_pos"`` (the graph our comms range
+    would give) needs ``pyg-lib`` or ``torch_cluster`` for ``radius_graph``; neither is
+    installed, so the baseline uses the fully connected graph.
 
 Each experiment runs ``--iterations`` iterations through ``experiment.run()`` (collection,
 ``--minibatch-iters`` PPO minibatch passes, the final checkpoint), timed with
@@ -20,10 +21,14 @@ baseline, ours, baseline, ...) for ``--repeats`` rounds and the median of each i
 Absolute frames/s depend on the machine and its load; what this script reports and what the
 goal refers to is the ratio measured within one run, where both sides saw the same machine.
 
-Threads: ``--threads 0`` (the default) leaves torch's own thread count. On the 2-core CPU
-box this was written on, ``--threads 1`` made no stable difference to the ratio (both
-sides are dominated by the VMAS simulation and small-batch PPO steps), so the default is
-left alone; pass ``--threads N`` to pin it.
+Threads: ``--threads 1`` (the default) calls ``torch.set_num_threads(1)``. Measured on a
+2-core CPU box shared with other jobs (defaults otherwise): with one thread, rounds agreed
+within a few percent (ratio 0.62, 0.64); with torch's default of 2 threads (``--threads 0``)
+an idle machine gave a higher ratio (0.70) but any other load oversubscribed the cores and
+single runs slowed 2-10x at random (ratio 0.50, one run of the whole script over 6 minutes).
+One thread is slower in absolute terms but gives comparable ratios; the ratio still depends
+on the thread count (our wider MLPs gain more from intra-op threads), so compare like with
+like.
 """
 
 from __future__ import annotations
@@ -37,9 +42,8 @@ from pathlib import Path
 
 import torch
 import torch_geometric
-from benchmarl.algorithms import IppoConfig
 from benchmarl.experiment import Experiment
-from benchmarl.models import GnnConfig, MlpConfig
+from benchmarl.models import GnnConfig, MlpConfig, SequenceModelConfig
 from torch import nn
 
 from advcomm.models.role_policy import ACTIVATIONS
@@ -48,10 +52,8 @@ from advcomm.scenarios import SCENARIOS
 from advcomm.training.experiment import (
     TrainingSetup,
     build_experiment,
-    experiment_config,
     resolve_device,
 )
-from advcomm.training.task import AdvcommTask
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
@@ -66,7 +68,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--message-dim", type=int, default=32)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--device", default="auto", help="auto | cpu | cuda")
-    parser.add_argument("--threads", type=int, default=0, help="torch threads; 0 = torch default")
+    parser.add_argument("--threads", type=int, default=1, help="torch threads; 0 = torch default")
     return parser.parse_args(argv)
 
 
@@ -93,38 +95,25 @@ def build_ours(setup: TrainingSetup) -> Experiment:
 
 
 def build_benchmarl_gnn(setup: TrainingSetup) -> Experiment:
-    """Plain BenchMARL IPPO: same task, critic and configs; BenchMARL's GNN actor."""
-    task = AdvcommTask(
-        name=setup.scenario,
-        config={
-            "max_steps": setup.max_steps,
-            "scenario_kwargs": dict(setup.scenario_kwargs),
-            "agent_type": setup.agent_type,
-            "agent_params": dict(setup.agent_params),
-        },
+    """Plain BenchMARL at the same sizes: MLP encoder -> GNN -> MLP head, one network
+    for all agents, on the same task, critic and configs as ours."""
+    m = setup.model
+    mlp = MlpConfig(
+        num_cells=list(m.num_cells),
+        activation_class=ACTIVATIONS[m.activation],
+        layer_class=nn.Linear,
     )
-    actor = GnnConfig(
+    gnn = GnnConfig(
         topology="full",
         self_loops=False,
         gnn_class=torch_geometric.nn.conv.GraphConv,
         gnn_kwargs={"aggr": "add"},
         position_key=None,
     )
-    m = setup.model
-    critic = MlpConfig(
-        num_cells=list(m.num_cells),
-        activation_class=ACTIVATIONS[m.activation],
-        layer_class=nn.Linear,
+    actor = SequenceModelConfig(
+        model_configs=[mlp, gnn, mlp], intermediate_sizes=[m.message_dim, m.message_dim]
     )
-    return Experiment(
-        task=task,
-        algorithm_config=IppoConfig.get_from_yaml(),
-        model_config=actor,
-        critic_model_config=critic,
-        seed=setup.seed,
-        config=experiment_config(setup, None),
-        callbacks=[],
-    )
+    return build_experiment(setup, callbacks=[], actor=actor)
 
 
 BUILDERS = {"ours": build_ours, "benchmarl gnn": build_benchmarl_gnn}

@@ -16,3 +16,5 @@ schedule:
   cooperative_iterations: 2
   adversary_iterations: 1
   omniscient_iterations: 1
+collect:
+  episodes: 3

@@ -6,6 +6,8 @@ code 2, never an hour of training with a default silently used instead.
 
 from __future__ import annotations
 
+import hashlib
+import json
 from typing import Any, Literal
 
 from pydantic import (
@@ -102,6 +104,12 @@ class AgentsParams(Section):
         return self.faulty.model_dump() if agent_type == "faulty" else {}
 
 
+class CollectParams(Section):
+    """Stage ``collect_messages``: evaluation episodes recorded per policy (seeded)."""
+
+    episodes: PositiveInt = 100
+
+
 class Params(Section):
     seed: NonNegativeInt = 0
     device: Literal["auto", "cpu", "cuda"] = "auto"
@@ -111,6 +119,12 @@ class Params(Section):
     training: TrainingParams = TrainingParams()
     schedule: ScheduleParams = ScheduleParams()
     agents: AgentsParams = AgentsParams()
+    collect: CollectParams = CollectParams()
+
+    def digest(self) -> str:
+        """Short hash of every validated value: provenance for logs and reports."""
+        text = json.dumps(self.model_dump(mode="json"), sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:12]
 
     def scenario_config(self, name: str, **overrides: Any):
         """The validated scenario kwargs of ``name``, with stage-specific overrides."""

@@ -13,6 +13,7 @@ import torch
 from benchmarl.algorithms import IppoConfig
 from benchmarl.experiment import Experiment, ExperimentConfig
 from benchmarl.models import MlpConfig
+from benchmarl.models.common import ModelConfig
 from torch import nn
 
 from advcomm.models.role_policy import ACTIVATIONS, Mode, RolePolicy, RolePolicyConfig
@@ -84,11 +85,8 @@ def experiment_config(setup: TrainingSetup, restore_file: Path | None) -> Experi
     return cfg
 
 
-def build_experiment(
-    setup: TrainingSetup, callbacks: list, restore_file: Path | None = None
-) -> Experiment:
-    roles = setup.roles
-    task = AdvcommTask(
+def make_task(setup: TrainingSetup) -> AdvcommTask:
+    return AdvcommTask(
         name=setup.scenario,
         config={
             "max_steps": setup.max_steps,
@@ -97,9 +95,12 @@ def build_experiment(
             "agent_params": dict(setup.agent_params),
         },
     )
+
+
+def actor_config(setup: TrainingSetup) -> RolePolicyConfig:
     m = setup.model
-    actor = RolePolicyConfig(
-        roles=roles,
+    return RolePolicyConfig(
+        roles=setup.roles,
         message_dim=m.message_dim,
         num_cells=list(m.num_cells),
         activation=m.activation,
@@ -107,15 +108,25 @@ def build_experiment(
         mode=setup.mode,
         adversary_template=setup.adversary_template,
     )
+
+
+def build_experiment(
+    setup: TrainingSetup,
+    callbacks: list,
+    restore_file: Path | None = None,
+    actor: ModelConfig | None = None,
+) -> Experiment:
+    """IPPO on the setup's task; ``actor`` replaces the role policy (benchmarks do)."""
+    m = setup.model
     critic = MlpConfig(
         num_cells=list(m.num_cells),
         activation_class=ACTIVATIONS[m.activation],
         layer_class=nn.Linear,
     )
     return Experiment(
-        task=task,
+        task=make_task(setup),
         algorithm_config=IppoConfig.get_from_yaml(),
-        model_config=actor,
+        model_config=actor or actor_config(setup),
         critic_model_config=critic,
         seed=setup.seed,
         config=experiment_config(setup, restore_file),

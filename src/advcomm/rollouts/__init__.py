@@ -1,0 +1,1 @@
+"""Evaluation rollouts of saved policies: the data every analysis stage reads."""

@@ -1,0 +1,71 @@
+"""Deterministic evaluation rollouts that record every message, position and reward."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+import torch
+from tensordict.nn import TensorDictModuleBase
+from torchrl.envs import Compose, EnvBase, ExplorationType, TransformedEnv, set_exploration_type
+from tqdm import trange
+
+from advcomm import keys
+from advcomm.comms.graph import comms_adjacency
+from advcomm.training.task import AdvcommTask
+
+
+def make_env(
+    scenario: str,
+    scenario_kwargs: Mapping[str, Any],
+    max_steps: int,
+    agent_type: str,
+    agent_params: Mapping[str, Any],
+    num_envs: int,
+    seed: int,
+    device: str = "cpu",
+) -> TransformedEnv:
+    """The environment training used: the same task class and agent-type transform."""
+    task = AdvcommTask(
+        name=scenario,
+        config={
+            "max_steps": max_steps,
+            "scenario_kwargs": dict(scenario_kwargs),
+            "agent_type": agent_type,
+            "agent_params": dict(agent_params),
+        },
+    )
+    base = task.get_env_fun(num_envs, True, seed, device)()
+    return TransformedEnv(base, Compose(*task.get_env_transforms(base)))
+
+
+def record_rollouts(
+    env: EnvBase,
+    actor: TensorDictModuleBase,
+    episodes: int,
+    max_steps: int,
+    comms_range: float,
+) -> dict[str, np.ndarray]:
+    """Arrays of a message log for ``episodes`` full episodes (deterministic actions).
+
+    Step t holds the message sent at t (from the observation at t), the positions and
+    communication graph at t, and the rewards the step's action earned.
+    """
+    num_envs = env.batch_size[0]
+    parts = []
+    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+        for _ in trange(math.ceil(episodes / num_envs), desc="rollouts", unit="batch"):
+            td = env.rollout(max_steps, actor, auto_reset=True, break_when_any_done=False)
+            parts.append(
+                {
+                    "messages": td.get(keys.MESSAGE),
+                    "positions": td.get(keys.POS),
+                    "task_rewards": td.get(("next", *keys.TASK_REWARD)).squeeze(-1),
+                    "train_rewards": td.get(("next", *keys.REWARD)).squeeze(-1),
+                }
+            )
+    arrays = {name: torch.cat([p[name] for p in parts])[:episodes] for name in parts[0]}
+    arrays["adjacency"] = comms_adjacency(arrays["positions"], comms_range)
+    return {name: value.cpu().numpy() for name, value in arrays.items()}
