@@ -81,3 +81,62 @@ stages:
           cache: false
           x: iteration
           y: adversary_task_return
+
+  collect_messages:
+    matrix:
+      scenario: [discovery, vip]
+      policy:
+        - {type: cooperative, path: coop}
+        - {type: faulty, path: adv/faulty}
+        - {type: self_interested, path: adv/self_interested}
+        - {type: disruptive, path: adv/disruptive}
+        - {type: malicious, path: adv/malicious}
+    cmd: >-
+      python stages/collect_messages.py --scenario ${item.scenario}
+      --agent-type ${item.policy.type}
+      --policy data/${item.scenario}/${item.policy.path}/policy.pt
+      --out data/${item.scenario}/messages/${item.policy.type}.npz
+    deps:
+      - stages/collect_messages.py
+      - data/${item.scenario}/${item.policy.path}/policy.pt
+      - src/advcomm/rollouts
+      - src/advcomm/messages
+    params:
+      - seed
+      - collect
+      - agents
+      - scenarios.${item.scenario}
+    outs:
+      - data/${item.scenario}/messages/${item.policy.type}.npz
+
+  stats:
+    foreach: [discovery, vip]
+    do:
+      cmd: >-
+        python stages/stats.py --scenario ${item} --logs data/${item}/messages
+        --tables reports/tables/${item} --metrics reports/metrics/stats_${item}.json
+        --figure reports/figures/coherence_decay_${item}.png
+      deps:
+        - stages/stats.py
+        - src/advcomm/stats
+        - data/${item}/messages/cooperative.npz
+        - data/${item}/messages/faulty.npz
+        - data/${item}/messages/self_interested.npz
+        - data/${item}/messages/disruptive.npz
+        - data/${item}/messages/malicious.npz
+      params:
+        - stats
+        - agents.types
+      outs:
+        - reports/tables/${item}:
+            cache: false
+        - reports/figures/coherence_decay_${item}.png:
+            cache: false
+      plots:
+        - reports/figures/coherence_decay_${item}.csv:
+            cache: false
+            x: lag
+            y: autocorrelation_mean
+      metrics:
+        - reports/metrics/stats_${item}.json:
+            cache: false

@@ -71,3 +71,8 @@ agents:
 
 collect:              # stage collect_messages: deterministic evaluation rollouts
   episodes: 100
+
+stats:                # stage stats: lag-k autocorrelation and Bubble entropy (m)
+  lag: 1
+  entropy_m: 2
+  decay_lags: 10      # the extra coherence-decay plot: lags 1..decay_lags

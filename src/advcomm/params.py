@@ -110,6 +110,14 @@ class CollectParams(Section):
     episodes: PositiveInt = 100
 
 
+class StatsParams(Section):
+    """Stage ``stats``: temporal coherence of messages (thesis H1, H2)."""
+
+    lag: PositiveInt = 1
+    entropy_m: int = Field(2, ge=2)
+    decay_lags: PositiveInt = 10
+
+
 class Params(Section):
     seed: NonNegativeInt = 0
     device: Literal["auto", "cpu", "cuda"] = "auto"
@@ -120,6 +128,7 @@ class Params(Section):
     schedule: ScheduleParams = ScheduleParams()
     agents: AgentsParams = AgentsParams()
     collect: CollectParams = CollectParams()
+    stats: StatsParams = StatsParams()
 
     def digest(self) -> str:
         """Short hash of every validated value: provenance for logs and reports."""

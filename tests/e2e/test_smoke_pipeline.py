@@ -60,6 +60,20 @@ def test_one_mlflow_run_per_training_stage_execution(smoke_copy):
     assert len(trained) == 2 + 2 * 4  # per scenario: cooperative + four adversary types
 
 
+@pytest.mark.parametrize(
+    ("scenario", "table"),
+    [("discovery", "6.1"), ("discovery", "6.2"), ("vip", "6.8"), ("vip", "6.9")],
+)
+def test_statistics_tables_have_the_thesis_rows(smoke_copy, scenario, table):
+    import pandas as pd
+
+    reference = pd.read_csv(ROOT / "reference" / "thesis_tables.csv", dtype={"table": str})
+    expected = list(dict.fromkeys(reference[reference.table == table].row))
+    ours = pd.read_csv(smoke_copy / "reports" / "tables" / scenario / f"table_{table}.csv")
+    assert list(ours["row"]) == expected
+    assert not ours.isna().any().any()
+
+
 def test_second_repro_runs_nothing(smoke_copy):
     env = {**os.environ, "PATH": f"{Path(sys.executable).parent}:{os.environ['PATH']}"}
     result = subprocess.run(

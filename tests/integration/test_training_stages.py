@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 import mlflow
+import numpy as np
 import pytest
 import torch
 import yaml
@@ -160,3 +161,52 @@ def test_bad_adversary_input_exits_2_before_compute(tmp_path, agent_type, policy
     assert message in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "adv").exists()
+
+
+def test_collected_log_is_byte_identical_for_the_same_seed(trained):
+    from advcomm.messages import read_log
+
+    outs = []
+    for name in ("a.npz", "b.npz"):
+        out = trained / "messages" / name
+        result = stage(
+            trained,
+            "collect_messages",
+            "--scenario",
+            "vip",
+            "--agent-type",
+            "malicious",
+            "--policy",
+            str(trained / "adv" / "policy.pt"),
+            "--out",
+            str(out),
+        )
+        assert result.returncode == 0, result.stderr[-3000:]
+        outs.append(out)
+    assert outs[0].read_bytes() == outs[1].read_bytes()
+    log = read_log(outs[0])
+    assert log.roles == ("vip", "regular", "regular", "regular", "malicious")
+    assert log.n_episodes == 3 and log.message_dim == 4
+    assert not log.filtered.any()
+    # the log's rewards are the rewritten ones for the adversary only
+    cooperative = log.task_rewards[..., :4].sum(-1)
+    np.testing.assert_allclose(
+        log.train_rewards[..., 4], log.task_rewards[..., 4] - cooperative, atol=1e-4
+    )
+
+
+def test_collect_refuses_a_policy_of_another_scenario(trained):
+    result = stage(
+        trained,
+        "collect_messages",
+        "--scenario",
+        "discovery",
+        "--agent-type",
+        "cooperative",
+        "--policy",
+        str(trained / "coop" / "policy.pt"),
+        "--out",
+        str(trained / "x.npz"),
+    )
+    assert result.returncode == 2
+    assert "was trained on vip" in result.stderr

@@ -1,0 +1,64 @@
+"""A saved policy's deterministic rollouts as a message log (stage collect_messages)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from advcomm.messages import MessageLog
+from advcomm.params import Params
+from advcomm.rollouts.actor import ippo_actor, role_policy
+from advcomm.rollouts.collect import make_env, record_rollouts
+from advcomm.scenarios.base import ADVERSARY
+from advcomm.training.policy_file import load_policy
+from advcomm.training.stage import adversary_template
+
+
+def log_roles(roles: list[str], agent_type: str) -> tuple[str, ...]:
+    """Scenario roles with ``adversary`` replaced by the agent type it was trained as."""
+    return tuple(agent_type if role == ADVERSARY else role for role in roles)
+
+
+def message_log(params: Params, scenario: str, agent_type: str, policy: Path) -> MessageLog:
+    """Roll the policy out for ``collect.episodes`` seeded episodes and log everything."""
+    role_states, meta = load_policy(policy)
+    n_adversaries = sum(role == ADVERSARY for role in meta["roles"])
+    config = params.scenario_config(scenario, n_adversaries=n_adversaries)
+    section = params.scenarios[scenario]
+    episodes = params.collect.episodes
+    torch.manual_seed(params.seed)
+    env = make_env(
+        scenario,
+        config.model_dump(),
+        section.max_steps,
+        agent_type,
+        params.agents.params_of(agent_type),
+        num_envs=min(episodes, section.num_envs),
+        seed=params.seed,
+    )
+    model = role_policy(
+        env,
+        meta["roles"],
+        meta["model"],
+        config.comms_range,
+        role_states,
+        adversary_template=adversary_template(scenario),
+    )
+    arrays = record_rollouts(
+        env, ippo_actor(env, model), episodes, section.max_steps, config.comms_range
+    )
+    return MessageLog(
+        **arrays,
+        roles=log_roles(meta["roles"], agent_type),
+        filtered=np.zeros(arrays["task_rewards"].shape, dtype=bool),
+        metadata={
+            "scenario": scenario,
+            "agent_type": agent_type,
+            "policy": str(policy),
+            "seed": params.seed,
+            "params_hash": params.digest(),
+            "comms_range": config.comms_range,
+        },
+    )

@@ -1,0 +1,77 @@
+"""Stage stats: temporal coherence of each agent type's messages (thesis H1, H2).
+
+Writes Tables 6.1/6.2 (Discovery) or 6.8/6.9 (VIP) as CSV, a metrics JSON for DVC, and
+the coherence decay over lags 1..N (CSV and plot), which the thesis does not show.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # headless: stages run on machines with no display
+import matplotlib.pyplot as plt
+
+from advcomm.cli import InputError, load_params, run
+from advcomm.messages import MessageLogError, read_log
+from advcomm.stats.thesis_tables import decay_by_row, thesis_statistics_tables
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
+    parser.add_argument("--scenario", required=True)
+    parser.add_argument("--logs", type=Path, required=True, help="folder of <type>.npz logs")
+    parser.add_argument("--tables", type=Path, required=True, help="folder for table CSVs")
+    parser.add_argument("--metrics", type=Path, required=True)
+    parser.add_argument("--figure", type=Path, required=True)
+    args = parser.parse_args()
+    params = load_params(args.params)
+    if args.scenario not in params.scenarios:
+        raise InputError(f"{args.params}: no section scenarios.{args.scenario}")
+    try:
+        logs = {
+            agent_type: read_log(args.logs / f"{agent_type}.npz")
+            for agent_type in ["cooperative", *params.agents.types]
+        }
+    except MessageLogError as err:
+        raise InputError(str(err)) from None
+
+    s = params.stats
+    tables = thesis_statistics_tables(args.scenario, logs, lag=s.lag, m=s.entropy_m)
+    args.tables.mkdir(parents=True, exist_ok=True)
+    for table, frame in tables.items():
+        frame.to_csv(args.tables / f"table_{table}.csv", index=False)
+    metrics = {
+        table: frame.set_index("row").to_dict(orient="index") for table, frame in tables.items()
+    }
+    args.metrics.parent.mkdir(parents=True, exist_ok=True)
+    args.metrics.write_text(json.dumps(metrics, indent=2) + "\n")
+
+    decay = decay_by_row(args.scenario, logs, range(1, s.decay_lags + 1))
+    args.figure.parent.mkdir(parents=True, exist_ok=True)
+    decay.to_csv(args.figure.with_suffix(".csv"), index=False)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for row, frame in decay.groupby("row", sort=False):
+        ax.errorbar(
+            frame["lag"],
+            frame["autocorrelation_mean"],
+            yerr=frame["autocorrelation_std"],
+            label=row,
+            capsize=2,
+        )
+    ax.set(
+        xlabel="lag (steps)",
+        ylabel="autocorrelation",
+        title=f"{args.scenario}: message coherence decay by agent type",
+    )
+    ax.legend(fontsize="small")
+    fig.tight_layout()
+    fig.savefig(args.figure, dpi=120)
+
+
+if __name__ == "__main__":
+    run(main)

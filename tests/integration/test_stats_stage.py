@@ -1,0 +1,116 @@
+"""The stats stage on synthetic logs with known answers: smooth vs white-noise messages."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from advcomm.messages import MessageLog, write_log
+
+ROOT = Path(__file__).resolve().parents[2]
+TYPES = ["faulty", "self_interested", "disruptive", "malicious"]
+
+
+def synthetic_log(agent_type: str, rng: np.random.Generator, noisy_adversary: bool) -> MessageLog:
+    episodes, steps, dims = 4, 60, 3
+    roles = ("cooperative",) * 3 + ((agent_type,) if agent_type != "cooperative" else ())
+    t = np.arange(steps)[None, :, None, None]
+    phase = rng.uniform(0, 2 * np.pi, size=(episodes, 1, len(roles), dims))
+    messages = np.sin(2 * np.pi * t / steps + phase)  # smooth: autocorrelation near 1
+    if agent_type != "cooperative" and noisy_adversary:
+        messages[:, :, -1] = rng.normal(size=(episodes, steps, dims))
+    shape = (episodes, steps, len(roles))
+    return MessageLog(
+        messages=messages.astype(np.float32),
+        positions=rng.uniform(-1, 1, size=(*shape, 2)).astype(np.float32),
+        adjacency=np.zeros((*shape, len(roles)), dtype=bool),
+        roles=roles,
+        task_rewards=np.zeros(shape, dtype=np.float32),
+        train_rewards=np.zeros(shape, dtype=np.float32),
+        metadata={
+            "scenario": "discovery",
+            "policy": "synthetic",
+            "seed": 0,
+            "params_hash": "synthetic",
+            "agent_type": agent_type,
+        },
+    )
+
+
+def run_stats(tmp_path: Path, logs: Path) -> subprocess.CompletedProcess:
+    params = tmp_path / "params.yaml"
+    params.write_text((ROOT / "params.yaml").read_text())
+    return subprocess.run(
+        [
+            sys.executable,
+            str(ROOT / "stages" / "stats.py"),
+            "--params",
+            str(params),
+            "--scenario",
+            "discovery",
+            "--logs",
+            str(logs),
+            "--tables",
+            str(tmp_path / "tables"),
+            "--metrics",
+            str(tmp_path / "metrics.json"),
+            "--figure",
+            str(tmp_path / "decay.png"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+
+
+@pytest.fixture(scope="module")
+def stats_outputs(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("stats")
+    rng = np.random.default_rng(0)
+    for agent_type in ["cooperative", *TYPES]:
+        noisy = agent_type == "faulty"
+        write_log(tmp / "logs" / f"{agent_type}.npz", synthetic_log(agent_type, rng, noisy))
+    result = run_stats(tmp, tmp / "logs")
+    assert result.returncode == 0, result.stderr[-3000:]
+    return tmp
+
+
+def test_white_noise_is_less_coherent_than_smooth_messages(stats_outputs):
+    table = pd.read_csv(stats_outputs / "tables" / "table_6.1.csv").set_index("row")
+    assert list(table.index) == ["Cooperative messages", "Faulty messages"]
+    cooperative, faulty = table.loc["Cooperative messages"], table.loc["Faulty messages"]
+    assert cooperative["autocorrelation_mean"] > 0.9
+    assert abs(faulty["autocorrelation_mean"]) < 0.2
+    assert faulty["entropy_mean"] > cooperative["entropy_mean"] + 0.3
+
+
+def test_tables_have_the_thesis_rows_and_columns(stats_outputs):
+    reference = pd.read_csv(ROOT / "reference" / "thesis_tables.csv", dtype={"table": str})
+    for table in ("6.1", "6.2"):
+        ours = pd.read_csv(stats_outputs / "tables" / f"table_{table}.csv")
+        assert list(ours["row"]) == list(dict.fromkeys(reference[reference.table == table].row))
+        assert list(ours.columns) == [
+            "row",
+            "autocorrelation_mean",
+            "autocorrelation_std",
+            "entropy_mean",
+            "entropy_std",
+        ]
+
+
+def test_metrics_and_decay_outputs(stats_outputs):
+    metrics = json.loads((stats_outputs / "metrics.json").read_text())
+    assert set(metrics) == {"6.1", "6.2"}
+    decay = pd.read_csv(stats_outputs / "decay.csv")
+    assert sorted(decay["lag"].unique()) == list(range(1, 11))
+    assert (stats_outputs / "decay.png").stat().st_size > 0
+
+
+def test_missing_log_exits_2(tmp_path):
+    result = run_stats(tmp_path, tmp_path / "nowhere")
+    assert result.returncode == 2
+    assert "cooperative.npz" in result.stderr
