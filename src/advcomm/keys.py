@@ -21,3 +21,12 @@ TASK_REWARD = (GROUP, "task_reward")
 
 # What every agent transmitted at this step, written by the policy model.
 MESSAGE = (GROUP, "message")
+
+# The last W-1 messages and positions of every agent (MessageHistory transform), and how
+# many of those steps are real (the rest are zeros after a reset).
+HISTORY_MESSAGES = (GROUP, "observation", "message_history")
+HISTORY_POS = (GROUP, "observation", "pos_history")
+HISTORY_LEN = (GROUP, "observation", "history_len")
+
+# Which agents the online filter silenced at this step, written by the policy model.
+FILTERED = (GROUP, "filtered")

@@ -14,7 +14,8 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Literal
+from pathlib import Path
+from typing import Any, Literal
 
 import torch
 from benchmarl.models.common import Model, ModelConfig
@@ -23,6 +24,7 @@ from torch import Tensor, nn
 from torchrl.modules import MLP
 
 from advcomm import keys
+from advcomm.comms.filter import MessageFilter
 from advcomm.comms.graph import comms_adjacency
 
 Mode = Literal["cooperative", "adversarial", "detection"]
@@ -71,6 +73,7 @@ class RolePolicy(Model):
         comms_range: float,
         mode: Mode,
         adversary_template: str,
+        message_filter: Mapping[str, Any] | None = None,
         **kwargs,
     ):
         super().__init__(**kwargs)
@@ -111,6 +114,32 @@ class RolePolicy(Model):
         grouped = torch.cat(list(self._members.values()))
         self.register_buffer("_order", torch.argsort(grouped), persistent=False)
         self.set_mode(mode)
+        self.message_filter = None if message_filter is None else self._filter(message_filter)
+        if self.message_filter is not None:
+            self.in_keys += [keys.HISTORY_MESSAGES, keys.HISTORY_POS, keys.HISTORY_LEN]
+            if self.writes_messages:
+                self.out_keys = [*self.out_keys, keys.FILTERED]
+
+    def _filter(self, spec: Mapping[str, Any]) -> MessageFilter:
+        """The online filter: a frozen detector plus the threshold rule.
+
+        Per-role normalisation groups each adversary with the role it impersonates: the
+        defenders do not know who the adversary is.
+        """
+        from advcomm.detection import TemporalDetector
+
+        detector = TemporalDetector.load(Path(spec["detector"]))
+        detector.requires_grad_(False)
+        groups = None
+        if spec.get("per_role", False):
+            groups = [self.adversary_template if r == ADVERSARY else r for r in self.roles]
+        return MessageFilter(
+            detector,
+            self.comms_range,
+            threshold_std=spec.get("threshold_std", 1.0),
+            rule=spec.get("rule", "mean_std"),
+            groups=groups,
+        )
 
     # ---- training modes -------------------------------------------------------------
     def set_mode(self, mode: Mode) -> None:
@@ -158,7 +187,19 @@ class RolePolicy(Model):
         obs = tensordict.get(self.obs_key)
         pos = tensordict.get(self.pos_key)
         messages = self._per_role(obs, "encoder")
-        heard = comms_adjacency(pos, self.comms_range).to(messages.dtype)  # [..., recv, send]
+        senders = None
+        if self.message_filter is not None:
+            silenced = self.message_filter(
+                messages,
+                pos,
+                tensordict.get(keys.HISTORY_MESSAGES),
+                tensordict.get(keys.HISTORY_POS),
+                tensordict.get(keys.HISTORY_LEN),
+            )
+            senders = ~silenced
+            if self.writes_messages:
+                tensordict.set(keys.FILTERED, silenced)
+        heard = comms_adjacency(pos, self.comms_range, senders).to(messages.dtype)
         inbox = heard @ messages
         tensordict.set(self.out_key, self._per_role(torch.cat([obs, inbox], dim=-1), "head"))
         if self.writes_messages:
@@ -177,6 +218,8 @@ class RolePolicyConfig(ModelConfig):
     comms_range: float = 0.35
     mode: Mode = "cooperative"
     adversary_template: str = "cooperative"
+    # {"detector": path, "threshold_std": 1.0, "rule": "mean_std", "per_role": False}
+    message_filter: dict[str, Any] | None = None
 
     @staticmethod
     def associated_class():

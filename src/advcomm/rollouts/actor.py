@@ -29,6 +29,7 @@ def role_policy(
     role_states: Mapping[str, Mapping[str, Tensor]],
     mode: Mode = "detection",
     adversary_template: str = "cooperative",
+    message_filter: Mapping[str, Any] | None = None,
 ) -> RolePolicy:
     """The policy model for ``env``'s agent group with saved weights loaded."""
     action = env.full_action_spec_unbatched[keys.GROUP, "action"]
@@ -43,6 +44,7 @@ def role_policy(
         comms_range=comms_range,
         mode=mode,
         adversary_template=adversary_template,
+        message_filter=None if message_filter is None else dict(message_filter),
     )
     observation = env.full_observation_spec_unbatched[keys.OBSERVATION]
     model = config.get_model(

@@ -26,17 +26,19 @@ def make_env(
     num_envs: int,
     seed: int,
     device: str = "cpu",
+    message_history: Mapping[str, int] | None = None,
 ) -> TransformedEnv:
-    """The environment training used: the same task class and agent-type transform."""
-    task = AdvcommTask(
-        name=scenario,
-        config={
-            "max_steps": max_steps,
-            "scenario_kwargs": dict(scenario_kwargs),
-            "agent_type": agent_type,
-            "agent_params": dict(agent_params),
-        },
-    )
+    """The environment training used: the same task class and agent-type transform
+    (plus the message history the online filter reads, when given)."""
+    config = {
+        "max_steps": max_steps,
+        "scenario_kwargs": dict(scenario_kwargs),
+        "agent_type": agent_type,
+        "agent_params": dict(agent_params),
+    }
+    if message_history is not None:
+        config["message_history"] = dict(message_history)
+    task = AdvcommTask(name=scenario, config=config)
     base = task.get_env_fun(num_envs, True, seed, device)()
     return TransformedEnv(base, Compose(*task.get_env_transforms(base)))
 
@@ -50,8 +52,9 @@ def record_rollouts(
 ) -> dict[str, np.ndarray]:
     """Arrays of a message log for ``episodes`` full episodes (deterministic actions).
 
-    Step t holds the message sent at t (from the observation at t), the positions and
-    communication graph at t, and the rewards the step's action earned.
+    Step t holds the message sent at t (from the observation at t), the positions, who
+    the filter silenced and the delivered communication graph at t, and the rewards the
+    step's action earned.
     """
     num_envs = env.batch_size[0]
     parts = []
@@ -64,8 +67,13 @@ def record_rollouts(
                     "positions": td.get(keys.POS),
                     "task_rewards": td.get(("next", *keys.TASK_REWARD)).squeeze(-1),
                     "train_rewards": td.get(("next", *keys.REWARD)).squeeze(-1),
+                    "filtered": td.get(keys.FILTERED, None),
                 }
             )
+    if parts[0]["filtered"] is None:  # no filter: nobody was ever silenced
+        for part in parts:
+            part["filtered"] = torch.zeros_like(part["task_rewards"], dtype=torch.bool)
     arrays = {name: torch.cat([p[name] for p in parts])[:episodes] for name in parts[0]}
-    arrays["adjacency"] = comms_adjacency(arrays["positions"], comms_range)
+    # who actually heard whom: silenced senders reach nobody
+    arrays["adjacency"] = comms_adjacency(arrays["positions"], comms_range, ~arrays["filtered"])
     return {name: value.cpu().numpy() for name, value in arrays.items()}

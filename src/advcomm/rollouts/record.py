@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import torch
 
 from advcomm.messages import MessageLog
@@ -52,7 +51,6 @@ def message_log(params: Params, scenario: str, agent_type: str, policy: Path) ->
     return MessageLog(
         **arrays,
         roles=log_roles(meta["roles"], agent_type),
-        filtered=np.zeros(arrays["task_rewards"].shape, dtype=bool),
         metadata={
             "scenario": scenario,
             "agent_type": agent_type,

@@ -1,6 +1,7 @@
 """A BenchMARL task for advcomm scenarios (BenchMARL's own VMAS task takes only names).
 
-``config`` holds ``max_steps``, ``scenario_kwargs``, ``agent_type`` and ``agent_params``;
+``config`` holds ``max_steps``, ``scenario_kwargs``, ``agent_type``, ``agent_params`` and,
+when the online filter runs, ``message_history`` (``window``, ``message_dim``);
 the agent type becomes a TorchRL transform on the environment, so a scenario never
 knows which kind of adversary it hosts.
 """
@@ -18,6 +19,7 @@ from torchrl.envs.utils import MarlGroupMapType
 
 from advcomm import keys
 from advcomm.agents import make_agent_transform
+from advcomm.comms.history import MessageHistory
 from advcomm.scenarios import scenario_class
 
 
@@ -52,11 +54,15 @@ class AdvcommTask(TaskClass):
 
     def get_env_transforms(self, env: EnvBase) -> list[Transform]:
         roles = env._env.scenario.roles
-        return [
+        transforms: list[Transform] = [
             make_agent_transform(
                 self.config["agent_type"], roles, **self.config.get("agent_params", {})
             )
         ]
+        history = self.config.get("message_history")  # present when the filter is on
+        if history is not None:
+            transforms.append(MessageHistory(history["window"], history["message_dim"]))
+        return transforms
 
     def supports_continuous_actions(self) -> bool:
         return True
