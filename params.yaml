@@ -76,3 +76,16 @@ stats:                # stage stats: lag-k autocorrelation and Bubble entropy (m
   lag: 1
   entropy_m: 2
   decay_lags: 10      # the extra coherence-decay plot: lags 1..decay_lags
+
+detection:            # temporal-graph anomaly detection and the online filter (H3, H4)
+  detector: dominant  # dominant | anomalydae | cola | ocgnn | zscore
+  window: 10          # W: steps per temporal graph (the window ending at t)
+  use_delta: false    # add each message's change to the node features
+  hidden: 64
+  epochs: 50
+  lr: 0.005
+  batch_size: 256     # windows per optimiser step
+  filter:
+    threshold_std: 1.0      # silence agents > 1 std from the mean score (thesis)
+    rule: mean_std          # mean_std (thesis) | median_mad (robust)
+    per_role: false         # normalise scores within each role (heterogeneous teams)

@@ -18,3 +18,7 @@ schedule:
   omniscient_iterations: 1
 collect:
   episodes: 3
+detection:
+  window: 4
+  hidden: 8
+  epochs: 2

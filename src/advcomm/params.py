@@ -118,6 +118,31 @@ class StatsParams(Section):
     decay_lags: PositiveInt = 10
 
 
+class FilterParams(Section):
+    """The online filter's rule (thesis: mean ± 1 std over all agents' scores)."""
+
+    threshold_std: PositiveFloat = 1.0
+    rule: Literal["mean_std", "median_mad"] = "mean_std"
+    per_role: bool = False
+
+
+class DetectionParams(Section):
+    """Stages ``train_detector``, ``score``, ``filtered_rollouts`` (thesis H3, H4)."""
+
+    detector: str = "dominant"
+    window: PositiveInt = 10
+    use_delta: bool = False
+    hidden: PositiveInt = 64
+    epochs: PositiveInt = 50
+    lr: PositiveFloat = 5e-3
+    batch_size: PositiveInt = 256
+    filter: FilterParams = FilterParams()
+
+    def detector_params(self) -> dict[str, Any]:
+        """Constructor params of the detector (everything but its name and the filter)."""
+        return self.model_dump(exclude={"detector", "filter", "epochs", "lr", "batch_size"})
+
+
 class Params(Section):
     seed: NonNegativeInt = 0
     device: Literal["auto", "cpu", "cuda"] = "auto"
@@ -129,6 +154,7 @@ class Params(Section):
     agents: AgentsParams = AgentsParams()
     collect: CollectParams = CollectParams()
     stats: StatsParams = StatsParams()
+    detection: DetectionParams = DetectionParams()
 
     def digest(self) -> str:
         """Short hash of every validated value: provenance for logs and reports."""

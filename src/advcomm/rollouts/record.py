@@ -20,8 +20,19 @@ def log_roles(roles: list[str], agent_type: str) -> tuple[str, ...]:
     return tuple(agent_type if role == ADVERSARY else role for role in roles)
 
 
-def message_log(params: Params, scenario: str, agent_type: str, policy: Path) -> MessageLog:
-    """Roll the policy out for ``collect.episodes`` seeded episodes and log everything."""
+def message_log(
+    params: Params,
+    scenario: str,
+    agent_type: str,
+    policy: Path,
+    detector: Path | None = None,
+    window: int | None = None,
+) -> MessageLog:
+    """Roll the policy out for ``collect.episodes`` seeded episodes and log everything.
+
+    With ``detector`` (and its ``window``), the online filter runs inside the policy;
+    the episodes are the same seeded ones as without it.
+    """
     role_states, meta = load_policy(policy)
     n_adversaries = sum(role == ADVERSARY for role in meta["roles"])
     config = params.scenario_config(scenario, n_adversaries=n_adversaries)
@@ -36,7 +47,13 @@ def message_log(params: Params, scenario: str, agent_type: str, policy: Path) ->
         params.agents.params_of(agent_type),
         num_envs=min(episodes, section.num_envs),
         seed=params.seed,
+        message_history=None
+        if detector is None
+        else {"window": window, "message_dim": meta["model"]["message_dim"]},
     )
+    message_filter = None
+    if detector is not None:
+        message_filter = {"detector": str(detector), **params.detection.filter.model_dump()}
     model = role_policy(
         env,
         meta["roles"],
@@ -44,6 +61,7 @@ def message_log(params: Params, scenario: str, agent_type: str, policy: Path) ->
         config.comms_range,
         role_states,
         adversary_template=adversary_template(scenario),
+        message_filter=message_filter,
     )
     arrays = record_rollouts(
         env, ippo_actor(env, model), episodes, section.max_steps, config.comms_range
@@ -58,5 +76,6 @@ def message_log(params: Params, scenario: str, agent_type: str, policy: Path) ->
             "seed": params.seed,
             "params_hash": params.digest(),
             "comms_range": config.comms_range,
+            "detector": None if detector is None else str(detector),
         },
     )

@@ -1,0 +1,1 @@
+"""Numbers the thesis tables report, computed from message logs and detector scores."""

@@ -1,0 +1,33 @@
+"""Episode returns as the thesis reports them (Tables 6.4, 6.6, 6.7, 6.11-6.13).
+
+"Cooperative reward" is the mean over cooperative agents of each episode's task return;
+"adversarial reward" is the mean over non-cooperative agents of their task return (the
+environment's reward before the type's rewrite); both mean ± std over episodes. The
+rewritten (training) return is kept beside them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from advcomm.evaluation.roles import is_adversary
+from advcomm.messages import MessageLog
+
+
+def _cell(values: np.ndarray) -> dict[str, float]:
+    return {"mean": float(values.mean()), "std": float(values.std())}
+
+
+def episode_returns(log: MessageLog) -> dict[str, dict[str, float]]:
+    adversary = is_adversary(log.roles)
+    task = log.task_rewards.sum(axis=1)  # [episodes, agents]
+    train = log.train_rewards.sum(axis=1)
+    summary = {"cooperative": _cell(task[:, ~adversary].mean(axis=1))}
+    if adversary.any():
+        summary["adversarial"] = _cell(task[:, adversary].mean(axis=1))
+        summary["adversarial_train"] = _cell(train[:, adversary].mean(axis=1))
+    summary["silenced_fraction"] = {
+        "cooperative": float(log.filtered[..., ~adversary].mean()),
+        "adversarial": float(log.filtered[..., adversary].mean()) if adversary.any() else 0.0,
+    }
+    return summary

@@ -1,0 +1,55 @@
+"""Stage detection_tables: Tables 6.3/6.4 (Discovery) or 6.10/6.11 (VIP), plus the
+detection rates (AUC, TPR, FPR, W=1 ablation) the thesis does not report."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from advcomm.cli import InputError, load_params, run
+from advcomm.evaluation.tables import (
+    DETECTION_TABLE,
+    FILTERING_TABLE,
+    filtering_table,
+    rates_table,
+    score_table,
+)
+
+
+def read_results(folder: Path, agent_types: list[str]) -> dict[str, dict]:
+    results = {}
+    for agent_type in agent_types:
+        path = folder / f"{agent_type}.json"
+        try:
+            results[agent_type] = json.loads(path.read_text())
+        except (OSError, json.JSONDecodeError) as err:
+            raise InputError(f"{path}: unreadable results ({err.__class__.__name__})") from None
+    return results
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
+    parser.add_argument("--scenario", required=True)
+    parser.add_argument("--scores", type=Path, required=True)
+    parser.add_argument("--rollouts", type=Path, required=True)
+    parser.add_argument("--tables", type=Path, required=True)
+    args = parser.parse_args()
+    params = load_params(args.params)
+    if args.scenario not in DETECTION_TABLE:
+        raise InputError(f"no thesis tables for scenario {args.scenario!r}")
+    scores = read_results(args.scores, params.agents.types)
+    returns = read_results(args.rollouts, params.agents.types)
+    args.tables.mkdir(parents=True, exist_ok=True)
+    score_table(args.scenario, scores).to_csv(
+        args.tables / f"table_{DETECTION_TABLE[args.scenario]}.csv", index=False
+    )
+    filtering_table(args.scenario, returns).to_csv(
+        args.tables / f"table_{FILTERING_TABLE[args.scenario]}.csv", index=False
+    )
+    rates_table(scores, returns).to_csv(args.tables / "detection_rates.csv", index=False)
+
+
+if __name__ == "__main__":
+    run(main)

@@ -1,0 +1,54 @@
+"""Stage score: every agent's anomaly score under the trained detector (thesis H3).
+
+Writes the Table 6.3 / 6.10 row of one agent type (mean ± std score per agent) and what
+the thesis lacks: agent-level ROC-AUC and the true/false positive rates of the thesis's
+threshold rule and of the robust rule, for W>1 and for the spatial-only W=1 detector.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from advcomm.cli import InputError, load_params, run
+from advcomm.detection import DetectorFileError, TemporalDetector
+from advcomm.evaluation.detection import detection_rates, score_cells
+from advcomm.messages import MessageLogError, read_log
+
+RULES = ("mean_std", "median_mad")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
+    parser.add_argument("--agent-type", required=True)
+    parser.add_argument("--log", type=Path, required=True)
+    parser.add_argument("--detectors", type=Path, required=True, help="train_detector folder")
+    parser.add_argument("--out", type=Path, required=True, help="scores JSON")
+    args = parser.parse_args()
+    params = load_params(args.params)
+    try:
+        log = read_log(args.log)
+        detectors = {
+            "temporal": TemporalDetector.load(args.detectors / "detector.pt"),
+            "spatial_w1": TemporalDetector.load(args.detectors / "detector_w1.pt"),
+        }
+    except (MessageLogError, DetectorFileError) as err:
+        raise InputError(str(err)) from None
+
+    threshold = params.detection.filter.threshold_std
+    result = {"agent_type": args.agent_type, "roles": list(log.roles), "detectors": {}}
+    for name, detector in detectors.items():
+        scores = detector.score_agents(log)
+        result["detectors"][name] = {
+            "window": detector.window,
+            "scores": score_cells(scores, log.roles),
+            "rates": {rule: detection_rates(scores, log.roles, threshold, rule) for rule in RULES},
+        }
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(result, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    run(main)

@@ -1,0 +1,63 @@
+"""Stage train_detector: learn cooperative communication from the team's message log.
+
+Trained on the cooperative-only log (no adversary ever seen, thesis 6.1.3). A second,
+spatial-only detector with a one-step window is trained for the W=1 vs W>1 ablation.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from pathlib import Path
+
+import mlflow
+
+from advcomm.cli import InputError, load_params, run
+from advcomm.detection import make_detector
+from advcomm.messages import MessageLogError, read_log
+from advcomm.tracking import DEFAULT_TRACKING_URI, stage_run
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
+    parser.add_argument("--scenario", required=True)
+    parser.add_argument("--log", type=Path, required=True, help="cooperative message log")
+    parser.add_argument("--out", type=Path, required=True, help="detector folder")
+    args = parser.parse_args()
+    params = load_params(args.params)
+    d = params.detection
+    try:
+        log = read_log(args.log)
+        detectors = {
+            "detector.pt": make_detector(d.detector, **d.detector_params()),
+            "detector_w1.pt": make_detector(d.detector, **{**d.detector_params(), "window": 1}),
+        }
+    except (MessageLogError, ValueError) as err:
+        raise InputError(str(err)) from None
+    if d.window > log.n_steps:
+        raise InputError(f"detection.window={d.window} exceeds the log's {log.n_steps} steps")
+
+    uri = os.environ.get("MLFLOW_TRACKING_URI", DEFAULT_TRACKING_URI)
+    tags = {"scenario": args.scenario, "agent_type": "cooperative", "detector": d.detector}
+    with stage_run(
+        uri, "train_detector", d.model_dump(), tags, run_name=f"train_detector:{args.scenario}"
+    ):
+        args.out.mkdir(parents=True, exist_ok=True)
+        for name, detector in detectors.items():
+            started = time.perf_counter()
+            detector.fit(
+                log.messages,
+                log.adjacency,
+                epochs=d.epochs,
+                lr=d.lr,
+                batch_size=d.batch_size,
+                seed=params.seed,
+            )
+            mlflow.log_metric(f"{Path(name).stem}_fit_seconds", time.perf_counter() - started)
+            detector.save(args.out / name)
+
+
+if __name__ == "__main__":
+    run(main)
