@@ -44,15 +44,20 @@ class MessageHistory(Transform):
         return next_tensordict
 
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase):
-        specs = self.parent.full_observation_spec
-        for key in self.out_keys:
-            fresh = specs[key].zero()
+        pos = tensordict_reset.get(keys.POS)  # [envs, agents, 2]
+        lead = pos.shape[:-1]
+        fresh = {
+            keys.HISTORY_MESSAGES: pos.new_zeros(*lead, self.depth, self.message_dim),
+            keys.HISTORY_POS: pos.new_zeros(*lead, self.depth, 2),
+            keys.HISTORY_LEN: torch.zeros(*lead, 1, dtype=torch.long, device=pos.device),
+        }
+        reset = None if tensordict is None else tensordict.get("_reset", None)
+        for key, zeros in fresh.items():
             old = None if tensordict is None else tensordict.get(key, None)
-            reset = None if tensordict is None else tensordict.get("_reset", None)
             if old is not None and reset is not None:  # partial reset: keep the others
-                mask = reset.reshape(reset.shape[0], *([1] * (fresh.ndim - 1)))
-                fresh = torch.where(mask, fresh, old)
-            tensordict_reset.set(key, fresh)
+                mask = reset.reshape(reset.shape[0], *([1] * (zeros.ndim - 1)))
+                zeros = torch.where(mask, zeros, old)
+            tensordict_reset.set(key, zeros)
         return tensordict_reset
 
     def transform_observation_spec(self, observation_spec: Composite) -> Composite:
