@@ -53,6 +53,7 @@ def test_registry_names_every_thesis_type():
         "self_interested",
         "disruptive",
         "malicious",
+        "omniscient",
     }
 
 
@@ -200,6 +201,7 @@ def test_on_vmas_env(base_env, name):
         "self_interested": task[..., 5, :],
         "disruptive": -team,
         "malicious": task[..., 5, :] - team,
+        "omniscient": task[..., 5, :] - team,  # malicious, trained against the filter
     }[name]
     torch.testing.assert_close(reward[..., 5, :], expected)
     obs = rollout["next", *OBS]

@@ -9,7 +9,13 @@ from collections.abc import Sequence
 
 from advcomm.agents.base import AgentType, agent_indices
 from advcomm.agents.faulty import Faulty
-from advcomm.agents.rewards import Cooperative, Disruptive, Malicious, SelfInterested
+from advcomm.agents.rewards import (
+    Cooperative,
+    Disruptive,
+    Malicious,
+    Omniscient,
+    SelfInterested,
+)
 
 AGENT_TYPES: dict[str, type[AgentType]] = {
     "cooperative": Cooperative,
@@ -17,6 +23,7 @@ AGENT_TYPES: dict[str, type[AgentType]] = {
     "self_interested": SelfInterested,
     "disruptive": Disruptive,
     "malicious": Malicious,
+    "omniscient": Omniscient,
 }
 
 

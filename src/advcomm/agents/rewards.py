@@ -42,3 +42,8 @@ class Malicious(AgentType):
     ) -> Tensor:
         own = task_reward.index_select(-2, adversaries)
         return own - _team_reward(task_reward, cooperative)
+
+
+class Omniscient(Malicious):
+    """A malicious agent trained further against the online filter: the same reward,
+    its own name, so its policy, logs and runs are told apart from the malicious one."""

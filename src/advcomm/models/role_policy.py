@@ -128,8 +128,7 @@ class RolePolicy(Model):
         """
         from advcomm.detection import TemporalDetector
 
-        detector = TemporalDetector.load(Path(spec["detector"]))
-        detector.requires_grad_(False)
+        detector = TemporalDetector.load(Path(spec["detector"]))  # scores without gradients
         groups = None
         if spec.get("per_role", False):
             groups = [self.adversary_template if r == ADVERSARY else r for r in self.roles]

@@ -40,6 +40,9 @@ class TrainingSetup:
     device: str = "auto"
     agent_params: Mapping[str, Any] = field(default_factory=dict)
     adversary_template: str = "cooperative"
+    # The online filter inside the training rollouts (omniscient adversaries):
+    # {"detector": path, "window": W, "threshold_std", "rule", "per_role"}.
+    message_filter: Mapping[str, Any] | None = None
 
     @property
     def frames_per_iteration(self) -> int:
@@ -86,15 +89,18 @@ def experiment_config(setup: TrainingSetup, restore_file: Path | None) -> Experi
 
 
 def make_task(setup: TrainingSetup) -> AdvcommTask:
-    return AdvcommTask(
-        name=setup.scenario,
-        config={
-            "max_steps": setup.max_steps,
-            "scenario_kwargs": dict(setup.scenario_kwargs),
-            "agent_type": setup.agent_type,
-            "agent_params": dict(setup.agent_params),
-        },
-    )
+    config = {
+        "max_steps": setup.max_steps,
+        "scenario_kwargs": dict(setup.scenario_kwargs),
+        "agent_type": setup.agent_type,
+        "agent_params": dict(setup.agent_params),
+    }
+    if setup.message_filter is not None:
+        config["message_history"] = {
+            "window": setup.message_filter["window"],
+            "message_dim": setup.model.message_dim,
+        }
+    return AdvcommTask(name=setup.scenario, config=config)
 
 
 def actor_config(setup: TrainingSetup) -> RolePolicyConfig:
@@ -107,6 +113,9 @@ def actor_config(setup: TrainingSetup) -> RolePolicyConfig:
         comms_range=setup.scenario_kwargs["comms_range"],
         mode=setup.mode,
         adversary_template=setup.adversary_template,
+        message_filter=None
+        if setup.message_filter is None
+        else {k: v for k, v in setup.message_filter.items() if k != "window"},
     )
 
 

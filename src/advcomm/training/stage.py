@@ -49,6 +49,7 @@ def training_stage(
     tracking_uri: str,
     init_policy: Path | None = None,
     n_adversaries: int = 0,
+    message_filter: dict | None = None,
 ) -> Path:
     """Train one policy; write ``policy.pt``, ``curve.csv`` and ``checkpoints/``."""
     init_roles = load_policy(init_policy)[0] if init_policy is not None else None
@@ -64,6 +65,11 @@ def training_stage(
         "training": params.training.model_dump(),
         "agent_params": dict(params.agents.params_of(agent_type)),
     }
+    if message_filter is not None:
+        logged["message_filter"] = dict(message_filter)
+        logged["detector_sha256"] = hashlib.sha256(
+            Path(message_filter["detector"]).read_bytes()
+        ).hexdigest()
     if init_policy is not None:  # a retrained cooperative team invalidates the adversary
         logged["init_policy_sha256"] = hashlib.sha256(init_policy.read_bytes()).hexdigest()
     setup = TrainingSetup(
@@ -81,6 +87,7 @@ def training_stage(
         seed=params.seed,
         device=params.device,
         adversary_template=adversary_template(scenario),
+        message_filter=message_filter,
     )
     logged["iterations"] = iterations
     tags = {"scenario": scenario, "agent_type": agent_type, "mode": mode}

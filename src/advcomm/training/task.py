@@ -86,14 +86,16 @@ class AdvcommTask(TaskClass):
         return None
 
     def observation_spec(self, env: EnvBase) -> Composite:
-        """Only the agents' observation: never the task reward or the info counters."""
+        """The agents' observation, never the task reward, the info counters or the
+        message history: models read the history by key (the filter does), while an MLP
+        critic concatenates every spec'd input and must not get a [W, D] window."""
         spec = env.full_observation_spec_unbatched
+        observation = spec[keys.OBSERVATION].clone()
+        for key in (keys.HISTORY_MESSAGES, keys.HISTORY_POS, keys.HISTORY_LEN):
+            if key[-1] in observation:
+                del observation[key[-1]]
         return Composite(
-            {
-                keys.GROUP: Composite(
-                    {"observation": spec[keys.OBSERVATION]}, shape=spec[keys.GROUP].shape
-                )
-            }
+            {keys.GROUP: Composite({"observation": observation}, shape=spec[keys.GROUP].shape)}
         )
 
     def info_spec(self, env: EnvBase) -> Composite | None:

@@ -1,0 +1,58 @@
+"""Stage train_omniscient: the malicious adversary trained further against the filter.
+
+The online filter runs inside the training rollouts, with the cooperative team and the
+detector frozen, so the adversary can learn to avoid detection (thesis 5.2, H5).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+from advcomm.cli import InputError, load_params, run
+from advcomm.detection import DetectorFileError, TemporalDetector
+from advcomm.tracking import DEFAULT_TRACKING_URI
+from advcomm.training.policy_file import PolicyFileError, load_policy
+from advcomm.training.stage import training_stage
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
+    parser.add_argument("--scenario", required=True)
+    parser.add_argument("--malicious-policy", type=Path, required=True)
+    parser.add_argument("--detector", type=Path, required=True)
+    parser.add_argument("--out", type=Path, required=True, help="folder for policy and curve")
+    args = parser.parse_args()
+    params = load_params(args.params)
+    if args.scenario not in params.scenarios:
+        raise InputError(f"{args.params}: no section scenarios.{args.scenario}")
+    try:
+        _, meta = load_policy(args.malicious_policy)
+        window = TemporalDetector.load(args.detector).window
+    except (PolicyFileError, DetectorFileError) as err:
+        raise InputError(str(err)) from None
+    if meta["agent_type"] != "malicious":
+        raise InputError(f"{args.malicious_policy} is a {meta['agent_type']} policy, not malicious")
+    training_stage(
+        stage="train_omniscient",
+        params=params,
+        scenario=args.scenario,
+        agent_type="omniscient",  # the malicious reward; the filter is what differs
+        mode="adversarial",
+        iterations=params.schedule.omniscient_iterations,
+        out_dir=args.out,
+        tracking_uri=os.environ.get("MLFLOW_TRACKING_URI", DEFAULT_TRACKING_URI),
+        init_policy=args.malicious_policy,
+        n_adversaries=1,
+        message_filter={
+            "detector": str(args.detector),
+            "window": window,
+            **params.detection.filter.model_dump(),
+        },
+    )
+
+
+if __name__ == "__main__":
+    run(main)
