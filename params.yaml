@@ -62,6 +62,8 @@ schedule:             # one iteration = one full episode in each of num_envs env
   cooperative_iterations: 1000
   adversary_iterations: 100
   omniscient_iterations: 100
+  discovery_multi_adversaries: [3, 6]   # malicious agents added to the 5 cooperative ones
+  vip_multi_adversaries: [2, 4]         # added to the VIP and 3 regular agents
 
 agents:
   types: [faulty, self_interested, disruptive, malicious]

@@ -81,6 +81,8 @@ class ScheduleParams(Section):
     cooperative_iterations: PositiveInt = 1000
     adversary_iterations: PositiveInt = 100
     omniscient_iterations: PositiveInt = 100
+    discovery_multi_adversaries: list[PositiveInt] = [3, 6]
+    vip_multi_adversaries: list[PositiveInt] = [2, 4]
 
 
 class FaultyParams(Section):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import torch
@@ -15,7 +16,7 @@ from advcomm.training.policy_file import load_policy
 from advcomm.training.stage import adversary_template
 
 
-def log_roles(roles: list[str], agent_type: str) -> tuple[str, ...]:
+def log_roles(roles: Sequence[str], agent_type: str) -> tuple[str, ...]:
     """Scenario roles with ``adversary`` replaced by the agent type it was trained as."""
     return tuple(agent_type if role == ADVERSARY else role for role in roles)
 
@@ -27,14 +28,17 @@ def message_log(
     policy: Path,
     detector: Path | None = None,
     window: int | None = None,
+    n_adversaries: int | None = None,
 ) -> MessageLog:
     """Roll the policy out for ``collect.episodes`` seeded episodes and log everything.
 
     With ``detector`` (and its ``window``), the online filter runs inside the policy;
-    the episodes are the same seeded ones as without it.
+    the episodes are the same seeded ones as without it. ``n_adversaries`` adds more
+    adversaries than the policy was trained with; they share its adversary sub-network.
     """
     role_states, meta = load_policy(policy)
-    n_adversaries = sum(role == ADVERSARY for role in meta["roles"])
+    if n_adversaries is None:
+        n_adversaries = sum(role == ADVERSARY for role in meta["roles"])
     config = params.scenario_config(scenario, n_adversaries=n_adversaries)
     section = params.scenarios[scenario]
     episodes = params.collect.episodes
@@ -56,7 +60,7 @@ def message_log(
         message_filter = {"detector": str(detector), **params.detection.filter.model_dump()}
     model = role_policy(
         env,
-        meta["roles"],
+        env.base_env._env.scenario.roles,
         meta["model"],
         config.comms_range,
         role_states,
@@ -68,7 +72,7 @@ def message_log(
     )
     return MessageLog(
         **arrays,
-        roles=log_roles(meta["roles"], agent_type),
+        roles=log_roles(model.roles, agent_type),
         metadata={
             "scenario": scenario,
             "agent_type": agent_type,

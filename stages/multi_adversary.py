@@ -1,0 +1,82 @@
+"""Stage multi_adversary: k malicious agents join the team, filter off and on (thesis H6).
+
+One run per k in ``schedule.<scenario>_multi_adversaries`` (any k works).
+
+All adversaries share the trained malicious policy and act independently. Beyond the
+thesis: the detection rates of the thesis rule and of the robust rule at this k, which
+show where mean ± std breaks once adversaries are the majority.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from advcomm.cli import InputError, load_params, run
+from advcomm.detection import DetectorFileError, TemporalDetector
+from advcomm.evaluation.detection import detection_rates
+from advcomm.evaluation.returns import episode_returns
+from advcomm.messages import MessageLog, write_log
+from advcomm.params import Params
+from advcomm.rollouts.record import message_log
+from advcomm.training.policy_file import PolicyFileError, load_policy
+
+RULES = ("mean_std", "median_mad")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
+    parser.add_argument("--scenario", required=True)
+    parser.add_argument("--malicious-policy", type=Path, required=True)
+    parser.add_argument("--detector", type=Path, required=True)
+    parser.add_argument("--out", type=Path, required=True, help="folder: <k>.json, <k>.npz")
+    args = parser.parse_args()
+    params = load_params(args.params)
+    counts = getattr(params.schedule, f"{args.scenario}_multi_adversaries", None)
+    if counts is None:
+        raise InputError(f"{args.params}: no schedule.{args.scenario}_multi_adversaries")
+    try:
+        load_policy(args.malicious_policy)
+        detector = TemporalDetector.load(args.detector)
+    except (PolicyFileError, DetectorFileError) as err:
+        raise InputError(str(err)) from None
+
+    for k in counts:
+        summary, log = multi_adversary_run(
+            params, args.scenario, k, args.malicious_policy, args.detector, detector
+        )
+        write_log(args.out / f"{k}_filtered.npz", log)
+        (args.out / f"{k}.json").write_text(json.dumps(summary, indent=2) + "\n")
+
+
+def multi_adversary_run(
+    params: Params,
+    scenario: str,
+    k: int,
+    policy: Path,
+    detector_path: Path,
+    detector: TemporalDetector,
+) -> tuple[dict, MessageLog]:
+    """Returns and detection rates with k adversaries, and the filter-on log."""
+    common = dict(
+        params=params, scenario=scenario, agent_type="malicious", policy=policy, n_adversaries=k
+    )
+    unfiltered = message_log(**common)
+    filtered = message_log(**common, detector=detector_path, window=detector.window)
+    scores = detector.score_agents(unfiltered)
+    threshold = params.detection.filter.threshold_std
+    summary = {
+        "adversaries": k,
+        "with_filtering": episode_returns(filtered),
+        "without_filtering": episode_returns(unfiltered),
+        "rates": {
+            rule: detection_rates(scores, unfiltered.roles, threshold, rule) for rule in RULES
+        },
+    }
+    return summary, filtered
+
+
+if __name__ == "__main__":
+    run(main)
