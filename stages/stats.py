@@ -1,6 +1,6 @@
 """Stage stats: temporal coherence of each agent type's messages (thesis H1, H2).
 
-Writes Tables 6.1/6.2 (Discovery) or 6.8/6.9 (VIP) as CSV, a metrics JSON for DVC, and
+Writes Tables 6.1/6.2/6.5 (Discovery) or 6.8/6.9 (VIP) as CSV, a metrics JSON for DVC, and
 the coherence decay over lags 1..N (CSV and plot), which the thesis does not show.
 """
 
@@ -35,7 +35,7 @@ def main() -> None:
     try:
         logs = {
             agent_type: read_log(args.logs / f"{agent_type}.npz")
-            for agent_type in ["cooperative", *params.agents.types]
+            for agent_type in ["cooperative", *params.agents.types, "omniscient"]
         }
     except MessageLogError as err:
         raise InputError(str(err)) from None

@@ -12,7 +12,7 @@ import pytest
 from advcomm.messages import MessageLog, write_log
 
 ROOT = Path(__file__).resolve().parents[2]
-TYPES = ["faulty", "self_interested", "disruptive", "malicious"]
+TYPES = ["faulty", "self_interested", "disruptive", "malicious", "omniscient"]
 
 
 def synthetic_log(agent_type: str, rng: np.random.Generator, noisy_adversary: bool) -> MessageLog:
@@ -90,7 +90,7 @@ def test_white_noise_is_less_coherent_than_smooth_messages(stats_outputs):
 
 def test_tables_have_the_thesis_rows_and_columns(stats_outputs):
     reference = pd.read_csv(ROOT / "reference" / "thesis_tables.csv", dtype={"table": str})
-    for table in ("6.1", "6.2"):
+    for table in ("6.1", "6.2", "6.5"):
         ours = pd.read_csv(stats_outputs / "tables" / f"table_{table}.csv")
         assert list(ours["row"]) == list(dict.fromkeys(reference[reference.table == table].row))
         assert list(ours.columns) == [
@@ -104,7 +104,7 @@ def test_tables_have_the_thesis_rows_and_columns(stats_outputs):
 
 def test_metrics_and_decay_outputs(stats_outputs):
     metrics = json.loads((stats_outputs / "metrics.json").read_text())
-    assert set(metrics) == {"6.1", "6.2"}
+    assert set(metrics) == {"6.1", "6.2", "6.5"}
     decay = pd.read_csv(stats_outputs / "decay.csv")
     assert sorted(decay["lag"].unique()) == list(range(1, 11))
     assert (stats_outputs / "decay.png").stat().st_size > 0

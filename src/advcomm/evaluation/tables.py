@@ -84,3 +84,56 @@ def rates_table(scores: Mapping[str, dict], returns: Mapping[str, dict]) -> pd.D
         ]
     )
     return frame.merge(silenced, on="agent_type", how="left")
+
+
+OMNISCIENT_TABLE = {"discovery": "6.6", "vip": "6.12"}
+MULTI_TABLE = {"discovery": "6.7", "vip": "6.13"}
+
+
+def omniscient_table(scenario: str, omniscient: dict, malicious: dict) -> pd.DataFrame:
+    """Table 6.6 / 6.12: omniscient with filtering vs malicious with and without."""
+    table = OMNISCIENT_TABLE[scenario]
+    rows = []
+    for label, result, side in (
+        ("Omniscient w/ filtering", omniscient, "with_filtering"),
+        ("Malicious w/ filtering", malicious, "with_filtering"),
+        ("Malicious w/o filtering", malicious, "without_filtering"),
+    ):
+        for column, key in (
+            ("Cooperative reward", "cooperative"),
+            ("Adversarial reward", "adversarial"),
+        ):
+            cell = result[side][key]
+            rows.append((table, label, column, cell["mean"], cell["std"]))
+    return pd.DataFrame(rows, columns=COLUMNS)
+
+
+def multi_adversary_table(scenario: str, runs: Mapping[int, dict]) -> pd.DataFrame:
+    """Table 6.7 / 6.13: rewards with k adversaries, with and without filtering."""
+    table = MULTI_TABLE[scenario]
+    rows = []
+    for k, result in sorted(runs.items()):
+        for reward, key in (
+            ("Cooperative reward", "cooperative"),
+            ("Adversarial reward", "adversarial"),
+        ):
+            for side, label in (
+                ("with_filtering", "With filtering"),
+                ("without_filtering", "Without filtering"),
+            ):
+                cell = result[side][key]
+                rows.append(
+                    (table, f"{k} Adversaries", f"{reward} / {label}", cell["mean"], cell["std"])
+                )
+    return pd.DataFrame(rows, columns=COLUMNS)
+
+
+def multi_adversary_rates(runs: Mapping[int, dict]) -> pd.DataFrame:
+    """Beyond the thesis: per k and rule, how well the threshold separates adversaries."""
+    return pd.DataFrame(
+        [
+            {"adversaries": k, "rule": rule, **rates}
+            for k, result in sorted(runs.items())
+            for rule, rates in result["rates"].items()
+        ]
+    )

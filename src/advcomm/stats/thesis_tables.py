@@ -1,4 +1,4 @@
-"""Which message statistics make up thesis Tables 6.1, 6.2 (Discovery), 6.8, 6.9 (VIP).
+"""Which message statistics make up thesis Tables 6.1, 6.2, 6.5 (Discovery), 6.8, 6.9 (VIP).
 
 Cooperative rows come from the cooperative-only environment's log; each
 non-cooperative row uses only the agents of that type in its own environment's log.
@@ -22,9 +22,14 @@ TYPE_ROWS = {
     "self_interested": "Self-interested messages",
     "disruptive": "Disruptive messages",
     "malicious": "Malicious messages",
+    "omniscient": "Omniscient messages",
 }
 TABLES: dict[str, dict[str, tuple[str, ...]]] = {
-    "discovery": {"6.1": ("faulty",), "6.2": ("self_interested", "disruptive", "malicious")},
+    "discovery": {
+        "6.1": ("faulty",),
+        "6.2": ("self_interested", "disruptive", "malicious"),
+        "6.5": ("malicious", "omniscient"),
+    },
     "vip": {"6.8": ("faulty",), "6.9": ("self_interested", "disruptive", "malicious")},
 }
 
