@@ -82,6 +82,40 @@ stages:
           x: iteration
           y: adversary_task_return
 
+  train_omniscient:
+    foreach: [discovery, vip]
+    do:
+      cmd: >-
+        python stages/train_omniscient.py --scenario ${item}
+        --malicious-policy data/${item}/adv/malicious/policy.pt
+        --detector data/${item}/detector/detector.pt --out data/${item}/adv/omniscient
+      deps:
+        - stages/train_omniscient.py
+        - data/${item}/adv/malicious/policy.pt
+        - data/${item}/detector
+        - src/advcomm/models
+        - src/advcomm/training
+        - src/advcomm/comms
+      params:
+        - seed
+        - device
+        - model
+        - training
+        - detection.filter
+        - schedule.omniscient_iterations
+        - scenarios.${item}
+      outs:
+        - data/${item}/adv/omniscient/policy.pt
+        - data/${item}/adv/omniscient/checkpoints:
+            persist: true
+            cache: false
+      plots:
+        - data/${item}/adv/omniscient/curve.csv:
+            persist: true
+            cache: false
+            x: iteration
+            y: adversary_task_return
+
   collect_messages:
     matrix:
       scenario: [discovery, vip]
@@ -91,6 +125,7 @@ stages:
         - {type: self_interested, path: adv/self_interested}
         - {type: disruptive, path: adv/disruptive}
         - {type: malicious, path: adv/malicious}
+        - {type: omniscient, path: adv/omniscient}
     cmd: >-
       python stages/collect_messages.py --scenario ${item.scenario}
       --agent-type ${item.policy.type}
@@ -114,7 +149,7 @@ stages:
     do:
       cmd: >-
         python stages/stats.py --scenario ${item} --logs data/${item}/messages
-        --tables reports/tables/${item} --metrics reports/metrics/stats_${item}.json
+        --tables reports/tables/${item}/stats --metrics reports/metrics/stats_${item}.json
         --figure reports/figures/coherence_decay_${item}.png
       deps:
         - stages/stats.py
@@ -124,11 +159,12 @@ stages:
         - data/${item}/messages/self_interested.npz
         - data/${item}/messages/disruptive.npz
         - data/${item}/messages/malicious.npz
+        - data/${item}/messages/omniscient.npz
       params:
         - stats
         - agents.types
       outs:
-        - reports/tables/${item}:
+        - reports/tables/${item}/stats:
             cache: false
         - reports/figures/coherence_decay_${item}.png:
             cache: false
@@ -139,4 +175,129 @@ stages:
             y: autocorrelation_mean
       metrics:
         - reports/metrics/stats_${item}.json:
+            cache: false
+
+  train_detector:
+    foreach: [discovery, vip]
+    do:
+      cmd: >-
+        python stages/train_detector.py --scenario ${item}
+        --log data/${item}/messages/cooperative.npz --out data/${item}/detector
+      deps:
+        - stages/train_detector.py
+        - src/advcomm/detection
+        - data/${item}/messages/cooperative.npz
+      params:
+        - seed
+        - detection
+      outs:
+        - data/${item}/detector
+
+  score:
+    matrix:
+      scenario: [discovery, vip]
+      agent_type: [faulty, self_interested, disruptive, malicious]
+    cmd: >-
+      python stages/score.py --agent-type ${item.agent_type}
+      --log data/${item.scenario}/messages/${item.agent_type}.npz
+      --detectors data/${item.scenario}/detector
+      --out data/${item.scenario}/scores/${item.agent_type}.json
+    deps:
+      - stages/score.py
+      - src/advcomm/evaluation
+      - data/${item.scenario}/detector
+      - data/${item.scenario}/messages/${item.agent_type}.npz
+    params:
+      - detection.filter
+    outs:
+      - data/${item.scenario}/scores/${item.agent_type}.json
+
+  filtered_rollouts:
+    matrix:
+      scenario: [discovery, vip]
+      agent_type: [faulty, self_interested, disruptive, malicious, omniscient]
+    cmd: >-
+      python stages/filtered_rollouts.py --scenario ${item.scenario}
+      --agent-type ${item.agent_type}
+      --policy data/${item.scenario}/adv/${item.agent_type}/policy.pt
+      --detector data/${item.scenario}/detector/detector.pt
+      --unfiltered data/${item.scenario}/messages/${item.agent_type}.npz
+      --out-log data/${item.scenario}/rollouts/${item.agent_type}_filtered.npz
+      --out data/${item.scenario}/rollouts/${item.agent_type}.json
+    deps:
+      - stages/filtered_rollouts.py
+      - src/advcomm/comms
+      - src/advcomm/rollouts
+      - data/${item.scenario}/adv/${item.agent_type}/policy.pt
+      - data/${item.scenario}/detector
+      - data/${item.scenario}/messages/${item.agent_type}.npz
+    params:
+      - seed
+      - collect
+      - agents
+      - detection.filter
+      - scenarios.${item.scenario}
+    outs:
+      - data/${item.scenario}/rollouts/${item.agent_type}_filtered.npz
+      - data/${item.scenario}/rollouts/${item.agent_type}.json
+
+  detection_tables:
+    foreach: [discovery, vip]
+    do:
+      cmd: >-
+        python stages/detection_tables.py --scenario ${item} --scores data/${item}/scores
+        --rollouts data/${item}/rollouts --tables reports/tables/${item}/detection
+      deps:
+        - stages/detection_tables.py
+        - src/advcomm/evaluation
+        - data/${item}/scores/faulty.json
+        - data/${item}/scores/self_interested.json
+        - data/${item}/scores/disruptive.json
+        - data/${item}/scores/malicious.json
+        - data/${item}/rollouts/faulty.json
+        - data/${item}/rollouts/self_interested.json
+        - data/${item}/rollouts/disruptive.json
+        - data/${item}/rollouts/malicious.json
+      params:
+        - agents.types
+      outs:
+        - reports/tables/${item}/detection:
+            cache: false
+
+  multi_adversary:
+    foreach: [discovery, vip]
+    do:
+      cmd: >-
+        python stages/multi_adversary.py --scenario ${item}
+        --malicious-policy data/${item}/adv/malicious/policy.pt
+        --detector data/${item}/detector/detector.pt --out data/${item}/multi
+      deps:
+        - stages/multi_adversary.py
+        - src/advcomm/rollouts
+        - src/advcomm/comms
+        - data/${item}/adv/malicious/policy.pt
+        - data/${item}/detector
+      params:
+        - seed
+        - collect
+        - detection.filter
+        - schedule.${item}_multi_adversaries
+        - scenarios.${item}
+      outs:
+        - data/${item}/multi
+
+  adversary_tables:
+    foreach: [discovery, vip]
+    do:
+      cmd: >-
+        python stages/adversary_tables.py --scenario ${item} --rollouts data/${item}/rollouts
+        --multi data/${item}/multi --tables reports/tables/${item}/adversaries
+      deps:
+        - stages/adversary_tables.py
+        - src/advcomm/evaluation
+        - data/${item}/rollouts/omniscient.json
+        - data/${item}/rollouts/malicious.json
+        - data/${item}/multi
+      outs:
+        - reports/tables/${item}/adversaries:
             cache: false
