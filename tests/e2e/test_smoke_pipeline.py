@@ -6,42 +6,67 @@ import subprocess
 import sys
 from pathlib import Path
 
+import mlflow
+import pandas as pd
 import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.e2e
+ENV = {**os.environ, "PATH": f"{Path(sys.executable).parent}:{os.environ['PATH']}"}
+
+STATS_TABLES = [
+    ("discovery", "6.1"),
+    ("discovery", "6.2"),
+    ("discovery", "6.5"),
+    ("vip", "6.8"),
+    ("vip", "6.9"),
+]
+LONG_TABLES = [
+    ("discovery", "detection", "6.3"),
+    ("discovery", "detection", "6.4"),
+    ("discovery", "adversaries", "6.6"),
+    ("discovery", "adversaries", "6.7"),
+    ("vip", "detection", "6.10"),
+    ("vip", "detection", "6.11"),
+    ("vip", "adversaries", "6.12"),
+    ("vip", "adversaries", "6.13"),
+]
 
 
 @pytest.fixture(scope="module")
 def smoke_copy(tmp_path_factory) -> Path:
     dest = tmp_path_factory.mktemp("smoke")
-    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}:{os.environ['PATH']}"}
     result = subprocess.run(
         [str(ROOT / "tools" / "smoke.sh"), str(dest)],
         capture_output=True,
         text=True,
-        env=env,
-        timeout=1200,
+        env=ENV,
+        timeout=1800,
     )
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     return dest
 
 
-def declared_outputs(copy: Path) -> list[Path]:
-    lock = yaml.safe_load((copy / "dvc.lock").read_text())
-    return [
-        copy / out["path"] for stage in lock["stages"].values() for out in stage.get("outs", [])
-    ]
+def reference_table(table: str) -> pd.DataFrame:
+    reference = pd.read_csv(ROOT / "reference" / "thesis_tables.csv", dtype={"table": str})
+    return reference[reference.table == table]
 
 
 def test_every_declared_output_exists_and_parses(smoke_copy):
-    outputs = declared_outputs(smoke_copy)
-    assert outputs, "the DAG declared no outputs"
+    lock = yaml.safe_load((smoke_copy / "dvc.lock").read_text())
+    outputs = [
+        smoke_copy / out["path"] for stage in lock["stages"].values() for out in stage["outs"]
+    ]
+    assert len(outputs) > 50
     for path in outputs:
         assert path.exists(), path
-        if path.suffix == ".json":
-            json.loads(path.read_text())
+        files = sorted(path.rglob("*")) if path.is_dir() else [path]
+        for file in files:
+            if file.suffix == ".json":
+                json.loads(file.read_text())
+            elif file.suffix == ".csv":
+                pd.read_csv(file)
 
 
 def test_smoke_profile_was_applied(smoke_copy):
@@ -50,34 +75,38 @@ def test_smoke_profile_was_applied(smoke_copy):
 
 
 def test_one_mlflow_run_per_training_stage_execution(smoke_copy):
-    import mlflow
-
     lock = yaml.safe_load((smoke_copy / "dvc.lock").read_text())
     trained = sorted(name.split("@")[0] for name in lock["stages"] if name.startswith("train_"))
     mlflow.set_tracking_uri(f"sqlite:///{smoke_copy / 'mlflow.db'}")
     runs = mlflow.search_runs(experiment_names=["advcomm"], output_format="list")
     assert sorted(run.data.tags["stage"] for run in runs) == trained
-    assert len(trained) == 2 + 2 * 4  # per scenario: cooperative + four adversary types
+    # per scenario: cooperative, four adversary types, omniscient, detector
+    assert len(trained) == 2 * (1 + 4 + 1 + 1)
 
 
-@pytest.mark.parametrize(
-    ("scenario", "table"),
-    [("discovery", "6.1"), ("discovery", "6.2"), ("vip", "6.8"), ("vip", "6.9")],
-)
+@pytest.mark.parametrize(("scenario", "table"), STATS_TABLES)
 def test_statistics_tables_have_the_thesis_rows(smoke_copy, scenario, table):
-    import pandas as pd
-
-    reference = pd.read_csv(ROOT / "reference" / "thesis_tables.csv", dtype={"table": str})
-    expected = list(dict.fromkeys(reference[reference.table == table].row))
-    ours = pd.read_csv(smoke_copy / "reports" / "tables" / scenario / f"table_{table}.csv")
+    expected = list(dict.fromkeys(reference_table(table).row))
+    path = smoke_copy / "reports" / "tables" / scenario / "stats" / f"table_{table}.csv"
+    ours = pd.read_csv(path)
     assert list(ours["row"]) == expected
     assert not ours.isna().any().any()
 
 
+@pytest.mark.parametrize(("scenario", "folder", "table"), LONG_TABLES)
+def test_result_tables_have_the_thesis_rows_and_columns(smoke_copy, scenario, folder, table):
+    path = smoke_copy / "reports" / "tables" / scenario / folder / f"table_{table}.csv"
+    ours = pd.read_csv(path, dtype={"table": str})
+    reference = reference_table(table)
+    assert set(zip(ours.row, ours.column, strict=True)) == set(
+        zip(reference.row, reference.column, strict=True)
+    )
+    assert ours[["mean", "std"]].notna().all().all()
+
+
 def test_second_repro_runs_nothing(smoke_copy):
-    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}:{os.environ['PATH']}"}
     result = subprocess.run(
-        ["dvc", "repro"], cwd=smoke_copy, capture_output=True, text=True, env=env, timeout=300
+        ["dvc", "repro"], cwd=smoke_copy, capture_output=True, text=True, env=ENV, timeout=300
     )
     assert result.returncode == 0, result.stderr
     assert "Running stage" not in result.stdout
