@@ -82,11 +82,12 @@ stats:                # stage stats: lag-k autocorrelation and Bubble entropy (m
 detection:            # temporal-graph anomaly detection and the online filter (H3, H4)
   detector: dominant  # dominant | anomalydae | cola | ocgnn | zscore
   window: 10          # W: steps per temporal graph (the window ending at t)
-  use_delta: false    # add each message's change to the node features
-  hidden: 64
+  use_delta: true     # add each message's change to the node features
   epochs: 50
   lr: 0.005
-  batch_size: 256     # windows per optimiser step
+  batch_size: 64      # windows per optimiser step
+  options:            # the detector's own settings (see advcomm.detection)
+    hid_dim: 64
   filter:
     threshold_std: 1.0      # silence agents > 1 std from the mean score (thesis)
     rule: mean_std          # mean_std (thesis) | median_mad (robust)

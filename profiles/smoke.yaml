@@ -20,5 +20,5 @@ collect:
   episodes: 3
 detection:
   window: 4
-  hidden: 8
   epochs: 2
+  options: {hid_dim: 8}

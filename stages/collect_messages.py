@@ -22,7 +22,7 @@ def main() -> None:
     params = load_params(args.params)
     if args.scenario not in params.scenarios:
         raise InputError(f"{args.params}: no section scenarios.{args.scenario}")
-    known = ["cooperative", *params.agents.types]
+    known = ["cooperative", *params.agents.types, "omniscient"]
     if args.agent_type not in known:
         raise InputError(f"unknown agent type {args.agent_type!r}; known: {', '.join(known)}")
     try:

@@ -31,8 +31,10 @@ def main() -> None:
     try:
         log = read_log(args.log)
         detectors = {
-            "detector.pt": make_detector(d.detector, **d.detector_params()),
-            "detector_w1.pt": make_detector(d.detector, **{**d.detector_params(), "window": 1}),
+            "detector.pt": make_detector(d.detector, **d.detector_params(seed=params.seed)),
+            "detector_w1.pt": make_detector(
+                d.detector, **d.detector_params(seed=params.seed, window=1)
+            ),
         }
     except (MessageLogError, ValueError) as err:
         raise InputError(str(err)) from None

@@ -21,6 +21,7 @@ from pydantic import (
 )
 
 from advcomm.agents import AGENT_TYPES
+from advcomm.detection import DETECTORS
 from advcomm.scenarios import SCENARIOS
 from advcomm.validation import first_error
 
@@ -131,18 +132,26 @@ class FilterParams(Section):
 class DetectionParams(Section):
     """Stages ``train_detector``, ``score``, ``filtered_rollouts`` (thesis H3, H4)."""
 
-    detector: str = "dominant"
+    detector: Literal[tuple(sorted(DETECTORS))] = "dominant"  # type: ignore[valid-type]
     window: PositiveInt = 10
-    use_delta: bool = False
-    hidden: PositiveInt = 64
+    use_delta: bool = True
     epochs: PositiveInt = 50
     lr: PositiveFloat = 5e-3
-    batch_size: PositiveInt = 256
+    batch_size: PositiveInt = 64
+    options: dict[str, Any] = {}  # the detector's own settings, e.g. hid_dim
     filter: FilterParams = FilterParams()
 
-    def detector_params(self) -> dict[str, Any]:
-        """Constructor params of the detector (everything but its name and the filter)."""
-        return self.model_dump(exclude={"detector", "filter", "epochs", "lr", "batch_size"})
+    def detector_params(self, **overrides: Any) -> dict[str, Any]:
+        """Constructor params of the detector (``make_detector`` rejects unknown ones)."""
+        return {
+            "window": self.window,
+            "use_delta": self.use_delta,
+            "epochs": self.epochs,
+            "lr": self.lr,
+            "batch_size": self.batch_size,
+            **self.options,
+            **overrides,
+        }
 
 
 class Params(Section):
