@@ -11,7 +11,7 @@ export MLFLOW_TRACKING_URI ?= sqlite:///mlflow.db
 .PHONY: help install test lint reproduce smoke demo mlflow-ui clean
 
 help: ## list the targets
-	@grep -hE '^[a-zA-Z0-9_.-]+:.*## ' $(MAKEFILE_LIST) | \
+	@grep -hE '^[a-zA-Z0-9_.%-]+:.*## ' $(MAKEFILE_LIST) | \
 	  awk 'BEGIN {FS = ":.*## "}; {printf "  make %-14s %s\n", $$1, $$2}'
 
 $(STAMP): pyproject.toml constraints.txt
@@ -39,6 +39,12 @@ smoke: $(STAMP) ## the whole DAG on the smoke profile, in a throw-away copy
 
 demo: $(STAMP) ## the DAG on the demo profile (learns visibly on a CPU) in ./demo-run
 	tools/smoke.sh $(CURDIR)/demo-run profiles/demo.yaml
+
+table-%: $(STAMP) ## table-6.1 ... table-6.13: rebuild what the table needs, print ours vs thesis
+	$(PY) tools/show_table.py $*
+
+figure-%: $(STAMP) ## figure-6.1 ... figure-6.5: rebuild the curves, write the PNG, print its path
+	$(PY) tools/show_table.py --figure $*
 
 mlflow-ui: $(STAMP) ## open the MLflow UI on the local tracking store
 	$(VENV)/bin/mlflow ui --backend-store-uri $(MLFLOW_TRACKING_URI)

@@ -301,3 +301,93 @@ stages:
       outs:
         - reports/tables/${item}/adversaries:
             cache: false
+
+  report:
+    cmd: >-
+      python stages/report.py --tables reports/tables --data data
+      --reference reference/thesis_tables.csv --out reports
+    deps:
+      - stages/report.py
+      - src/advcomm/report
+      - reference/thesis_tables.csv
+      - reports/tables/discovery/stats
+      - reports/tables/discovery/detection
+      - reports/tables/discovery/adversaries
+      - reports/tables/vip/stats
+      - reports/tables/vip/detection
+      - reports/tables/vip/adversaries
+      - data/discovery/coop/curve.csv
+      - data/discovery/adv/faulty/curve.csv
+      - data/discovery/adv/self_interested/curve.csv
+      - data/discovery/adv/disruptive/curve.csv
+      - data/discovery/adv/malicious/curve.csv
+      - data/vip/coop/curve.csv
+      - data/vip/adv/faulty/curve.csv
+    params:
+      - seed
+      - device
+    outs:
+      - reports/tables/table_6.1.csv:
+          cache: false
+      - reports/tables/table_6.1.md:
+          cache: false
+      - reports/tables/table_6.2.csv:
+          cache: false
+      - reports/tables/table_6.2.md:
+          cache: false
+      - reports/tables/table_6.3.csv:
+          cache: false
+      - reports/tables/table_6.3.md:
+          cache: false
+      - reports/tables/table_6.4.csv:
+          cache: false
+      - reports/tables/table_6.4.md:
+          cache: false
+      - reports/tables/table_6.5.csv:
+          cache: false
+      - reports/tables/table_6.5.md:
+          cache: false
+      - reports/tables/table_6.6.csv:
+          cache: false
+      - reports/tables/table_6.6.md:
+          cache: false
+      - reports/tables/table_6.7.csv:
+          cache: false
+      - reports/tables/table_6.7.md:
+          cache: false
+      - reports/tables/table_6.8.csv:
+          cache: false
+      - reports/tables/table_6.8.md:
+          cache: false
+      - reports/tables/table_6.9.csv:
+          cache: false
+      - reports/tables/table_6.9.md:
+          cache: false
+      - reports/tables/table_6.10.csv:
+          cache: false
+      - reports/tables/table_6.10.md:
+          cache: false
+      - reports/tables/table_6.11.csv:
+          cache: false
+      - reports/tables/table_6.11.md:
+          cache: false
+      - reports/tables/table_6.12.csv:
+          cache: false
+      - reports/tables/table_6.12.md:
+          cache: false
+      - reports/tables/table_6.13.csv:
+          cache: false
+      - reports/tables/table_6.13.md:
+          cache: false
+      - reports/figures/figure_6.1.png:
+          cache: false
+      - reports/figures/figure_6.2.png:
+          cache: false
+      - reports/figures/figure_6.3.png:
+          cache: false
+      - reports/figures/figure_6.4.png:
+          cache: false
+      - reports/figures/figure_6.5.png:
+          cache: false
+      - reports/REPORT.md:
+          cache: false

@@ -79,7 +79,8 @@ def test_one_mlflow_run_per_training_stage_execution(smoke_copy):
     trained = sorted(name.split("@")[0] for name in lock["stages"] if name.startswith("train_"))
     mlflow.set_tracking_uri(f"sqlite:///{smoke_copy / 'mlflow.db'}")
     runs = mlflow.search_runs(experiment_names=["advcomm"], output_format="list")
-    assert sorted(run.data.tags["stage"] for run in runs) == trained
+    stages = sorted(run.data.tags["stage"] for run in runs if run.data.tags["stage"] != "report")
+    assert stages == trained
     # per scenario: cooperative, four adversary types, omniscient, detector
     assert len(trained) == 2 * (1 + 4 + 1 + 1)
 
@@ -102,6 +103,41 @@ def test_result_tables_have_the_thesis_rows_and_columns(smoke_copy, scenario, fo
         zip(reference.row, reference.column, strict=True)
     )
     assert ours[["mean", "std"]].notna().all().all()
+
+
+def test_report_has_verdicts_for_every_hypothesis_and_both_sides(smoke_copy):
+    report = (smoke_copy / "reports" / "REPORT.md").read_text()
+    for hypothesis in ("H1", "H2", "H3", "H4", "H5", "H6"):
+        assert report.count(f"**{hypothesis}**") == 2  # Discovery and VIP
+    assert "profiles/smoke.yaml" in report
+    for table in ("6.1", "6.4", "6.13"):
+        assert f"**Table {table}**" in report
+        side = pd.read_csv(smoke_copy / "reports" / "tables" / f"table_{table}.csv")
+        assert side[["mean_ours", "mean_thesis"]].notna().all().all()
+
+
+def test_report_is_the_parent_mlflow_run_of_the_stage_runs(smoke_copy):
+    mlflow.set_tracking_uri(f"sqlite:///{smoke_copy / 'mlflow.db'}")
+    runs = mlflow.search_runs(experiment_names=["advcomm"], output_format="list")
+    report = [r for r in runs if r.data.tags["stage"] == "report"]
+    assert len(report) == 1
+    children = [r for r in runs if r.data.tags["stage"] != "report"]
+    assert all(r.data.tags["mlflow.parentRunId"] == report[0].info.run_id for r in children)
+
+
+def test_make_table_prints_ours_and_the_thesis(smoke_copy):
+    result = subprocess.run(
+        [sys.executable, "tools/show_table.py", "6.4"],
+        cwd=smoke_copy,
+        capture_output=True,
+        text=True,
+        env=ENV,
+        timeout=300,
+    )
+    assert result.returncode == 0, result.stderr
+    assert "**Table 6.4**" in result.stdout
+    assert "Cooperative reward / With filtering — ours" in result.stdout
+    assert "Cooperative reward / With filtering — thesis" in result.stdout
 
 
 def test_second_repro_runs_nothing(smoke_copy):

@@ -1,0 +1,1 @@
+"""The report: every thesis table and figure, ours beside the thesis's, and verdicts."""
