@@ -9,16 +9,16 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from benchmarl.algorithms import IppoConfig
 from tensordict.nn import TensorDictModule, TensorDictSequential
 from torch import Tensor
 from torchrl.data import Composite, Unbounded
 from torchrl.envs import EnvBase
-from torchrl.modules import ProbabilisticActor, TanhNormal
+from torchrl.modules import IndependentNormal, ProbabilisticActor, TanhNormal
 from torchrl.modules.distributions import NormalParamExtractor
 
 from advcomm import keys
 from advcomm.models.role_policy import Mode, RolePolicy, RolePolicyConfig
+from advcomm.training.experiment import ippo_config
 
 
 def role_policy(
@@ -67,8 +67,8 @@ def role_policy(
 
 
 def ippo_actor(env: EnvBase, model: RolePolicy) -> ProbabilisticActor:
-    """Wrap ``model`` as IPPO does for continuous actions (TanhNormal over the bounds)."""
-    ippo = IppoConfig.get_from_yaml()
+    """Wrap ``model`` exactly as our IPPO training does for continuous actions."""
+    ippo = ippo_config()
     action = env.full_action_spec_unbatched[keys.GROUP, "action"]
     extractor = TensorDictModule(
         NormalParamExtractor(scale_mapping=ippo.scale_mapping),
@@ -80,7 +80,9 @@ def ippo_actor(env: EnvBase, model: RolePolicy) -> ProbabilisticActor:
         spec=action,
         in_keys=[(keys.GROUP, "loc"), (keys.GROUP, "scale")],
         out_keys=[(keys.GROUP, "action")],
-        distribution_class=TanhNormal,
-        distribution_kwargs={"low": action.space.low, "high": action.space.high},
+        distribution_class=TanhNormal if ippo.use_tanh_normal else IndependentNormal,
+        distribution_kwargs={"low": action.space.low, "high": action.space.high}
+        if ippo.use_tanh_normal
+        else {},
         return_log_prob=False,
     )

@@ -53,6 +53,18 @@ class TrainingSetup:
         return scenario_roles(self.scenario, dict(self.scenario_kwargs))
 
 
+def ippo_config() -> IppoConfig:
+    """BenchMARL's IPPO defaults, with a Normal (not TanhNormal) policy.
+
+    TanhNormal's log-probability overflows once a policy saturates: a frozen cooperative
+    policy fed faulty readings produced log-probs of 4e6 and a NaN PPO loss at the first
+    update. A Normal policy with VMAS clamping the actions to their bounds stays finite.
+    """
+    config = IppoConfig.get_from_yaml()
+    config.use_tanh_normal = False
+    return config
+
+
 def resolve_device(device: str) -> str:
     """``auto`` picks CUDA when present, so the same params run on a laptop or a GPU box."""
     if device == "auto":
@@ -134,7 +146,7 @@ def build_experiment(
     )
     return Experiment(
         task=make_task(setup),
-        algorithm_config=IppoConfig.get_from_yaml(),
+        algorithm_config=ippo_config(),
         model_config=actor or actor_config(setup),
         critic_model_config=critic,
         seed=setup.seed,
