@@ -391,3 +391,25 @@ stages:
           cache: false
       - reports/REPORT.md:
           cache: false
+
+  animations:
+    foreach: [discovery, vip]
+    do:
+      cmd: >-
+        python stages/animations.py --out reports/animations/${item} --logs
+        data/${item}/rollouts/faulty_filtered.npz
+        data/${item}/rollouts/self_interested_filtered.npz
+        data/${item}/rollouts/disruptive_filtered.npz
+        data/${item}/rollouts/malicious_filtered.npz
+        data/${item}/rollouts/omniscient_filtered.npz
+      deps:
+        - stages/animations.py
+        - src/advcomm/report/animation.py
+        - data/${item}/rollouts/faulty_filtered.npz
+        - data/${item}/rollouts/self_interested_filtered.npz
+        - data/${item}/rollouts/disruptive_filtered.npz
+        - data/${item}/rollouts/malicious_filtered.npz
+        - data/${item}/rollouts/omniscient_filtered.npz
+      outs:
+        - reports/animations/${item}:
+            cache: false
