@@ -266,7 +266,7 @@ def test_make_detector_errors():
     with pytest.raises(ValueError, match=r"unknown parameters \['hidden'\]"):
         make_detector("dominant", hidden=3)
     with pytest.raises(ValueError, match="window"):
-        make_detector("cola", window=1)
+        make_detector("cola", window=0)
     with pytest.raises(ValueError, match="lr"):
         make_detector("ocgnn", lr=0)
 

@@ -9,6 +9,7 @@ learns ends in ``_``. Subclasses implement four hooks: ``_fit``, ``_score``, and
 
 from __future__ import annotations
 
+import abc
 import inspect
 import math
 import os
@@ -58,7 +59,7 @@ def check_float(name: str, value: Any, minimum: float = 0.0, strict: bool = True
     return float(value)
 
 
-class TemporalDetector:
+class TemporalDetector(abc.ABC):
     """Base class: an anomaly detector over causal windows of the communication graph.
 
     Args:
@@ -226,7 +227,7 @@ class TemporalDetector:
             out[start:stop, self.window - 1 :] = scores.reshape(stop - start, count, n_agents)
         return out
 
-    def _check_agents(self, n_agents: int) -> None:
+    def _check_agents(self, n_agents: int) -> None:  # noqa: B027 (optional hook)
         """Subclasses tied to the fitted agent count override this to refuse others."""
 
     # ----------------------------------------------------------------- save / load
@@ -297,6 +298,7 @@ class TemporalDetector:
         return detector
 
     # ----------------------------------------------------------------- subclass hooks
+    @abc.abstractmethod
     def _fit(
         self,
         messages: Tensor,
@@ -307,17 +309,16 @@ class TemporalDetector:
         generator: torch.Generator,
     ) -> None:
         """Learn from ``[E, T, A, D]`` / ``[E, T, A, A]`` on ``_device``; set fitted attrs."""
-        raise NotImplementedError
 
+    @abc.abstractmethod
     def _score(self, messages: Tensor, adjacency: Tensor) -> Tensor:
         """``[N, W, A, D]``, ``[N, W, A, A]`` on ``_device`` -> ``[N, A]`` (no grad)."""
-        raise NotImplementedError
 
     def _fitted_state(self) -> dict[str, Any]:
         """Fitted attributes to save: tensors, numbers, lists, dicts of them."""
         return {}
 
-    def _restore(self, state: dict[str, Any]) -> None:
+    def _restore(self, state: dict[str, Any]) -> None:  # noqa: B027 (optional hook)
         """Inverse of :meth:`_fitted_state` (``n_agents_``/``message_dim_``/``seed_`` are set)."""
 
 

@@ -21,6 +21,7 @@ Node features are standardised with the mean and std of the training windows' no
 
 from __future__ import annotations
 
+import abc
 import warnings
 from typing import Any
 
@@ -208,8 +209,9 @@ class GraphDetector(TemporalDetector):
         self.model_.eval()
 
     # ------------------------------------------------------------- per-backbone hooks
+    @abc.abstractmethod
     def _build_model(self) -> nn.Module:
-        raise NotImplementedError
+        """The backbone for this detector's config."""
 
     def _prepare_model(self) -> None:
         """After building (fit or load): move non-parameter state to the device."""
@@ -217,8 +219,9 @@ class GraphDetector(TemporalDetector):
     def _loss(self, graphs: Batch, n_graphs: int, epoch: int, generator: torch.Generator) -> Tensor:
         return self._node_scores(graphs, n_graphs).mean()
 
+    @abc.abstractmethod
     def _node_scores(self, graphs: Batch, n_graphs: int) -> Tensor:
-        raise NotImplementedError
+        """Per-node anomaly score of a batch of window graphs (higher = odder)."""
 
     def _after_training(self) -> None:
         """After the last epoch: record fitted attributes that are not parameters."""

@@ -32,6 +32,11 @@ class ZScoreDetector(TemporalDetector):
 
     name = "zscore"
 
+    def __init__(self, **params: Any) -> None:
+        super().__init__(**params)
+        if self.window < 2:
+            raise ValueError(f"zscore needs window >= 2 (message changes), got {self.window}")
+
     def _fit(self, messages, adjacency, epochs, lr, batch_size, generator) -> None:
         steps = torch.linalg.vector_norm(messages[:, 1:] - messages[:, :-1], dim=-1)  # [E, T-1, A]
         # Window ending at t averages the changes at t - W + 2 .. t: W - 1 consecutive ones.
