@@ -26,7 +26,7 @@ $(STAMP): pyproject.toml constraints.txt
 install: $(STAMP) ## create .venv and install advcomm with pinned dependencies
 
 lint: $(STAMP) ## ruff on the sources, stages, tests and benchmarks
-	$(VENV)/bin/ruff check src stages tests benchmarks
+	$(VENV)/bin/ruff check src stages tests benchmarks tools
 
 test: lint ## lint, then the test suite (unit, integration, smoke end-to-end)
 	$(VENV)/bin/pytest -q
