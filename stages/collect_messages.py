@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from advcomm.cli import InputError, load_params, run
+from advcomm.cli import InputError, load_params, require_scenario, run
 from advcomm.messages import write_log
 from advcomm.rollouts.record import message_log
 from advcomm.training.policy_file import PolicyFileError, load_policy
@@ -20,8 +20,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, required=True, help="message log (.npz)")
     args = parser.parse_args()
     params = load_params(args.params)
-    if args.scenario not in params.scenarios:
-        raise InputError(f"{args.params}: no section scenarios.{args.scenario}")
+    require_scenario(params, args.scenario, args.params)
     known = ["cooperative", *params.agents.types, "omniscient"]
     if args.agent_type not in known:
         raise InputError(f"unknown agent type {args.agent_type!r}; known: {', '.join(known)}")

@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 
 from advcomm.baselines import random_policy_returns
-from advcomm.cli import InputError, load_params, run
+from advcomm.cli import load_params, require_scenario, run
 
 
 def main() -> None:
@@ -18,8 +18,7 @@ def main() -> None:
     args = parser.parse_args()
 
     params = load_params(args.params)
-    if args.scenario not in params.scenarios:
-        raise InputError(f"{args.params}: no section scenarios.{args.scenario}")
+    require_scenario(params, args.scenario, args.params)
     section = params.scenarios[args.scenario]
     summary = random_policy_returns(
         args.scenario,

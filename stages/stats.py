@@ -15,7 +15,7 @@ import matplotlib
 matplotlib.use("Agg")  # headless: stages run on machines with no display
 import matplotlib.pyplot as plt
 
-from advcomm.cli import InputError, load_params, run
+from advcomm.cli import InputError, load_params, require_scenario, run
 from advcomm.messages import MessageLogError, read_log
 from advcomm.stats.thesis_tables import decay_by_row, thesis_statistics_tables
 
@@ -30,8 +30,7 @@ def main() -> None:
     parser.add_argument("--figure", type=Path, required=True)
     args = parser.parse_args()
     params = load_params(args.params)
-    if args.scenario not in params.scenarios:
-        raise InputError(f"{args.params}: no section scenarios.{args.scenario}")
+    require_scenario(params, args.scenario, args.params)
     try:
         logs = {
             agent_type: read_log(args.logs / f"{agent_type}.npz")

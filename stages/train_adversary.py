@@ -10,7 +10,7 @@ import argparse
 import os
 from pathlib import Path
 
-from advcomm.cli import InputError, load_params, run
+from advcomm.cli import InputError, load_params, require_scenario, run
 from advcomm.tracking import DEFAULT_TRACKING_URI
 from advcomm.training.policy_file import PolicyFileError, load_policy
 from advcomm.training.stage import training_stage
@@ -25,8 +25,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, required=True, help="folder for policy and curve")
     args = parser.parse_args()
     params = load_params(args.params)
-    if args.scenario not in params.scenarios:
-        raise InputError(f"{args.params}: no section scenarios.{args.scenario}")
+    require_scenario(params, args.scenario, args.params)
     if args.agent_type not in params.agents.types:
         raise InputError(
             f"unknown agent type {args.agent_type!r}; agents.types in {args.params} lists "

@@ -6,7 +6,7 @@ import argparse
 import os
 from pathlib import Path
 
-from advcomm.cli import InputError, load_params, run
+from advcomm.cli import load_params, require_scenario, run
 from advcomm.tracking import DEFAULT_TRACKING_URI
 from advcomm.training.stage import training_stage
 
@@ -18,8 +18,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, required=True, help="folder for policy and curve")
     args = parser.parse_args()
     params = load_params(args.params)
-    if args.scenario not in params.scenarios:
-        raise InputError(f"{args.params}: no section scenarios.{args.scenario}")
+    require_scenario(params, args.scenario, args.params)
     training_stage(
         stage="train_coop",
         params=params,

@@ -10,7 +10,7 @@ import argparse
 import os
 from pathlib import Path
 
-from advcomm.cli import InputError, load_params, run
+from advcomm.cli import InputError, load_params, require_scenario, run
 from advcomm.detection import DetectorFileError, TemporalDetector
 from advcomm.tracking import DEFAULT_TRACKING_URI
 from advcomm.training.policy_file import PolicyFileError, load_policy
@@ -26,8 +26,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, required=True, help="folder for policy and curve")
     args = parser.parse_args()
     params = load_params(args.params)
-    if args.scenario not in params.scenarios:
-        raise InputError(f"{args.params}: no section scenarios.{args.scenario}")
+    require_scenario(params, args.scenario, args.params)
     try:
         _, meta = load_policy(args.malicious_policy)
         window = TemporalDetector.load(args.detector).window

@@ -33,6 +33,12 @@ def load_params(path: Path) -> Params:
         raise InputError(f"{path}: {err}") from None
 
 
+def require_scenario(params: Params, scenario: str, path: Path) -> None:
+    """A stage asked for a scenario its params file has no section for."""
+    if scenario not in params.scenarios:
+        raise InputError(f"{path}: no section scenarios.{scenario}")
+
+
 def run(main: Callable[[], None]) -> None:
     """Run a stage's ``main``; input errors become one line on stderr and exit code 2."""
     try:

@@ -27,28 +27,28 @@ def score_table(scenario: str, scores: Mapping[str, dict]) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=COLUMNS)
 
 
+REWARDS = (("Cooperative reward", "cooperative"), ("Adversarial reward", "adversarial"))
+SIDES = (("with_filtering", "With filtering"), ("without_filtering", "Without filtering"))
+
+
+def with_and_without_rows(table: str, row: str, result: Mapping[str, dict]) -> list[tuple]:
+    """The four cells "<reward> / With|Without filtering" of one row."""
+    return [
+        (table, row, f"{reward} / {label}", result[side][key]["mean"], result[side][key]["std"])
+        for reward, key in REWARDS
+        for side, label in SIDES
+    ]
+
+
 def filtering_table(scenario: str, returns: Mapping[str, dict]) -> pd.DataFrame:
     """Table 6.4 / 6.11: cooperative and adversarial reward with and without filtering."""
-    rows = []
-    for agent_type, result in returns.items():
-        for reward, key in (
-            ("Cooperative reward", "cooperative"),
-            ("Adversarial reward", "adversarial"),
-        ):
-            for side, label in (
-                ("with_filtering", "With filtering"),
-                ("without_filtering", "Without filtering"),
-            ):
-                cell = result[side][key]
-                rows.append(
-                    (
-                        FILTERING_TABLE[scenario],
-                        TYPE_LABELS[agent_type],
-                        f"{reward} / {label}",
-                        cell["mean"],
-                        cell["std"],
-                    )
-                )
+    rows = [
+        cell
+        for agent_type, result in returns.items()
+        for cell in with_and_without_rows(
+            FILTERING_TABLE[scenario], TYPE_LABELS[agent_type], result
+        )
+    ]
     return pd.DataFrame(rows, columns=COLUMNS)
 
 
@@ -110,21 +110,11 @@ def omniscient_table(scenario: str, omniscient: dict, malicious: dict) -> pd.Dat
 
 def multi_adversary_table(scenario: str, runs: Mapping[int, dict]) -> pd.DataFrame:
     """Table 6.7 / 6.13: rewards with k adversaries, with and without filtering."""
-    table = MULTI_TABLE[scenario]
-    rows = []
-    for k, result in sorted(runs.items()):
-        for reward, key in (
-            ("Cooperative reward", "cooperative"),
-            ("Adversarial reward", "adversarial"),
-        ):
-            for side, label in (
-                ("with_filtering", "With filtering"),
-                ("without_filtering", "Without filtering"),
-            ):
-                cell = result[side][key]
-                rows.append(
-                    (table, f"{k} Adversaries", f"{reward} / {label}", cell["mean"], cell["std"])
-                )
+    rows = [
+        cell
+        for k, result in sorted(runs.items())
+        for cell in with_and_without_rows(MULTI_TABLE[scenario], f"{k} Adversaries", result)
+    ]
     return pd.DataFrame(rows, columns=COLUMNS)
 
 
