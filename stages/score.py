@@ -30,10 +30,9 @@ def main() -> None:
     params = load_params(args.params)
     try:
         log = read_log(args.log)
-        detectors = {
-            "temporal": TemporalDetector.load(args.detectors / "detector.pt"),
-            "spatial_w1": TemporalDetector.load(args.detectors / "detector_w1.pt"),
-        }
+        detectors = {"temporal": TemporalDetector.load(args.detectors / "detector.pt")}
+        if (args.detectors / "detector_w1.pt").is_file():  # the W=1 ablation, if trained
+            detectors["spatial_w1"] = TemporalDetector.load(args.detectors / "detector_w1.pt")
     except (MessageLogError, DetectorFileError) as err:
         raise InputError(str(err)) from None
 

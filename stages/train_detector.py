@@ -1,7 +1,8 @@
 """Stage train_detector: learn cooperative communication from the team's message log.
 
 Trained on the cooperative-only log (no adversary ever seen, thesis 6.1.3). A second,
-spatial-only detector with a one-step window is trained for the W=1 vs W>1 ablation.
+spatial-only detector with a one-step window is trained for the W=1 vs W>1 ablation
+(when the detector kind has a one-step form: the z-score of message changes has none).
 """
 
 from __future__ import annotations
@@ -31,13 +32,16 @@ def main() -> None:
     try:
         log = read_log(args.log)
         detectors = {
-            "detector.pt": make_detector(d.detector, **d.detector_params(seed=params.seed)),
-            "detector_w1.pt": make_detector(
-                d.detector, **d.detector_params(seed=params.seed, window=1)
-            ),
+            "detector.pt": make_detector(d.detector, **d.detector_params(seed=params.seed))
         }
     except (MessageLogError, ValueError) as err:
         raise InputError(str(err)) from None
+    try:  # the W=1 ablation, for detectors that have a spatial-only form
+        detectors["detector_w1.pt"] = make_detector(
+            d.detector, **d.detector_params(seed=params.seed, window=1)
+        )
+    except ValueError:
+        print(f"note: {d.detector} has no W=1 form; the spatial ablation is skipped")
     if d.window > log.n_steps:
         raise InputError(f"detection.window={d.window} exceeds the log's {log.n_steps} steps")
 

@@ -140,6 +140,18 @@ def test_make_table_prints_ours_and_the_thesis(smoke_copy):
     assert "Cooperative reward / With filtering — thesis" in result.stdout
 
 
+@pytest.mark.parametrize(("scenario", "k", "team"), [("discovery", 6, 5), ("vip", 4, 4)])
+def test_multi_adversary_runs_add_k_adversaries_to_the_unchanged_team(
+    smoke_copy, scenario, k, team
+):
+    from advcomm.messages import read_log
+
+    log = read_log(smoke_copy / "data" / scenario / "multi" / f"{k}_filtered.npz")
+    assert len(log.roles) == team + k
+    assert log.roles[team:] == ("malicious",) * k
+    assert log.metadata["policy"].endswith("adv/malicious/policy.pt")
+
+
 def test_second_repro_runs_nothing(smoke_copy):
     result = subprocess.run(
         ["dvc", "repro"], cwd=smoke_copy, capture_output=True, text=True, env=ENV, timeout=300

@@ -1,0 +1,117 @@
+"""train_detector and score through their CLIs on synthetic logs with a planted agent."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from advcomm.messages import MessageLog, write_log
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def smooth_log(rng, roles, plant: str | None = None) -> MessageLog:
+    episodes, steps, dims = 6, 40, 4
+    n = len(roles)
+    walk = np.cumsum(0.05 * rng.normal(size=(episodes, steps, 1, dims)), axis=1)
+    messages = walk + 0.02 * rng.normal(size=(episodes, steps, n, dims))  # a coherent team
+    if plant == "noise":
+        messages[:, :, -1] = rng.normal(size=(episodes, steps, dims))
+    shape = (episodes, steps, n)
+    return MessageLog(
+        messages=messages.astype(np.float32),
+        positions=np.zeros((*shape, 2), dtype=np.float32),
+        adjacency=np.broadcast_to(~np.eye(n, dtype=bool), (*shape, n)).copy(),
+        roles=tuple(roles),
+        task_rewards=np.zeros(shape, dtype=np.float32),
+        train_rewards=np.zeros(shape, dtype=np.float32),
+        metadata={
+            "scenario": "discovery",
+            "policy": "synthetic",
+            "seed": 0,
+            "params_hash": "synthetic",
+            "agent_type": roles[-1],
+        },
+    )
+
+
+def stage(name: str, *args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, str(ROOT / "stages" / f"{name}.py"), *args],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+
+
+@pytest.mark.parametrize("detector", ["dominant", "zscore"])
+def test_planted_noisy_agent_is_ranked_first_through_the_stages(tmp_path, detector):
+    raw = yaml.safe_load((ROOT / "params.yaml").read_text())
+    raw["detection"].update(
+        detector=detector,
+        window=6,
+        epochs=30,
+        lr=0.01,
+        batch_size=32,
+        options={"hid_dim": 16} if detector == "dominant" else {},
+    )
+    params = tmp_path / "params.yaml"
+    params.write_text(yaml.safe_dump(raw))
+    rng = np.random.default_rng(0)
+    write_log(tmp_path / "cooperative.npz", smooth_log(rng, ["cooperative"] * 5))
+    write_log(tmp_path / "faulty.npz", smooth_log(rng, ["cooperative"] * 5 + ["faulty"], "noise"))
+
+    trained = stage(
+        "train_detector",
+        "--params",
+        str(params),
+        "--scenario",
+        "discovery",
+        "--log",
+        str(tmp_path / "cooperative.npz"),
+        "--out",
+        str(tmp_path / "det"),
+    )
+    assert trained.returncode == 0, trained.stderr[-2000:]
+    scored = stage(
+        "score",
+        "--params",
+        str(params),
+        "--agent-type",
+        "faulty",
+        "--log",
+        str(tmp_path / "faulty.npz"),
+        "--detectors",
+        str(tmp_path / "det"),
+        "--out",
+        str(tmp_path / "scores.json"),
+    )
+    assert scored.returncode == 0, scored.stderr[-2000:]
+    result = json.loads((tmp_path / "scores.json").read_text())["detectors"]["temporal"]
+    assert result["rates"]["mean_std"]["auc"] > 0.9
+    assert result["rates"]["mean_std"]["tpr"] > 0.9
+    means = {column: cell[0] for column, cell in result["scores"].items()}
+    assert max(means, key=means.get) == "Adversarial Agent"
+
+
+def test_score_refuses_a_missing_detector(tmp_path):
+    write_log(tmp_path / "log.npz", smooth_log(np.random.default_rng(0), ["cooperative"] * 3))
+    result = stage(
+        "score",
+        "--agent-type",
+        "faulty",
+        "--log",
+        str(tmp_path / "log.npz"),
+        "--detectors",
+        str(tmp_path / "nowhere"),
+        "--out",
+        str(tmp_path / "s.json"),
+        "--params",
+        str(ROOT / "params.yaml"),
+    )
+    assert result.returncode == 2
+    assert "detector.pt" in result.stderr
