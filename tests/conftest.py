@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 
+import numpy as np
 import pytest
 import torch
 import vmas
@@ -81,3 +82,33 @@ def step_still() -> Callable:
 def ray_distance() -> Callable:
     """``ray_distance(origin, angle, centre, radius)``: exact LIDAR reading on a sphere."""
     return _ray_distance
+
+
+def _message_log(messages, roles, adjacency=None, positions=None):
+    """A valid MessageLog around hand-made messages [E, T, A, D] (zero rewards)."""
+    from advcomm.messages import MessageLog
+
+    shape = messages.shape[:3]
+    n = shape[-1]
+    if adjacency is None:
+        adjacency = np.broadcast_to(~np.eye(n, dtype=bool), (*shape, n)).copy()
+    return MessageLog(
+        messages=messages.astype(np.float32),
+        positions=np.zeros((*shape, 2), np.float32) if positions is None else positions,
+        adjacency=adjacency,
+        roles=tuple(roles),
+        task_rewards=np.zeros(shape, dtype=np.float32),
+        train_rewards=np.zeros(shape, dtype=np.float32),
+        metadata={
+            "scenario": "discovery",
+            "policy": "synthetic",
+            "seed": 0,
+            "params_hash": "synthetic",
+            "agent_type": roles[-1],
+        },
+    )
+
+
+@pytest.fixture(scope="session")
+def message_log() -> Callable:
+    return _message_log

@@ -9,34 +9,20 @@ import numpy as np
 import pytest
 import yaml
 
-from advcomm.messages import MessageLog, write_log
+from advcomm.messages import write_log
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def smooth_log(rng, roles, plant: str | None = None) -> MessageLog:
+def smooth_messages(rng, n_agents: int, plant: str | None = None) -> np.ndarray:
+    """A coherent team (one shared random walk plus small noise); the last agent white
+    noise when ``plant == "noise"``."""
     episodes, steps, dims = 6, 40, 4
-    n = len(roles)
     walk = np.cumsum(0.05 * rng.normal(size=(episodes, steps, 1, dims)), axis=1)
-    messages = walk + 0.02 * rng.normal(size=(episodes, steps, n, dims))  # a coherent team
+    messages = walk + 0.02 * rng.normal(size=(episodes, steps, n_agents, dims))
     if plant == "noise":
         messages[:, :, -1] = rng.normal(size=(episodes, steps, dims))
-    shape = (episodes, steps, n)
-    return MessageLog(
-        messages=messages.astype(np.float32),
-        positions=np.zeros((*shape, 2), dtype=np.float32),
-        adjacency=np.broadcast_to(~np.eye(n, dtype=bool), (*shape, n)).copy(),
-        roles=tuple(roles),
-        task_rewards=np.zeros(shape, dtype=np.float32),
-        train_rewards=np.zeros(shape, dtype=np.float32),
-        metadata={
-            "scenario": "discovery",
-            "policy": "synthetic",
-            "seed": 0,
-            "params_hash": "synthetic",
-            "agent_type": roles[-1],
-        },
-    )
+    return messages
 
 
 def stage(name: str, *args: str) -> subprocess.CompletedProcess:
@@ -49,7 +35,7 @@ def stage(name: str, *args: str) -> subprocess.CompletedProcess:
 
 
 @pytest.mark.parametrize("detector", ["dominant", "zscore"])
-def test_planted_noisy_agent_is_ranked_first_through_the_stages(tmp_path, detector):
+def test_planted_noisy_agent_is_ranked_first_through_the_stages(tmp_path, detector, message_log):
     raw = yaml.safe_load((ROOT / "params.yaml").read_text())
     raw["detection"].update(
         detector=detector,
@@ -62,8 +48,10 @@ def test_planted_noisy_agent_is_ranked_first_through_the_stages(tmp_path, detect
     params = tmp_path / "params.yaml"
     params.write_text(yaml.safe_dump(raw))
     rng = np.random.default_rng(0)
-    write_log(tmp_path / "cooperative.npz", smooth_log(rng, ["cooperative"] * 5))
-    write_log(tmp_path / "faulty.npz", smooth_log(rng, ["cooperative"] * 5 + ["faulty"], "noise"))
+    team = message_log(smooth_messages(rng, 5), ["cooperative"] * 5)
+    planted = message_log(smooth_messages(rng, 6, "noise"), ["cooperative"] * 5 + ["faulty"])
+    write_log(tmp_path / "cooperative.npz", team)
+    write_log(tmp_path / "faulty.npz", planted)
 
     trained = stage(
         "train_detector",
@@ -98,8 +86,9 @@ def test_planted_noisy_agent_is_ranked_first_through_the_stages(tmp_path, detect
     assert max(means, key=means.get) == "Adversarial Agent"
 
 
-def test_score_refuses_a_missing_detector(tmp_path):
-    write_log(tmp_path / "log.npz", smooth_log(np.random.default_rng(0), ["cooperative"] * 3))
+def test_score_refuses_a_missing_detector(tmp_path, message_log):
+    rng = np.random.default_rng(0)
+    write_log(tmp_path / "log.npz", message_log(smooth_messages(rng, 3), ["cooperative"] * 3))
     result = stage(
         "score",
         "--agent-type",

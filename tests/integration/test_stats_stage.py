@@ -9,36 +9,22 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from advcomm.messages import MessageLog, write_log
+from advcomm.messages import write_log
 
 ROOT = Path(__file__).resolve().parents[2]
 TYPES = ["faulty", "self_interested", "disruptive", "malicious", "omniscient"]
 
 
-def synthetic_log(agent_type: str, rng: np.random.Generator, noisy_adversary: bool) -> MessageLog:
+def synthetic_messages(agent_type: str, rng: np.random.Generator, noisy: bool):
+    """Smooth sinusoids (autocorrelation near 1), the last agent white noise if noisy."""
     episodes, steps, dims = 4, 60, 3
     roles = ("cooperative",) * 3 + ((agent_type,) if agent_type != "cooperative" else ())
     t = np.arange(steps)[None, :, None, None]
     phase = rng.uniform(0, 2 * np.pi, size=(episodes, 1, len(roles), dims))
-    messages = np.sin(2 * np.pi * t / steps + phase)  # smooth: autocorrelation near 1
-    if agent_type != "cooperative" and noisy_adversary:
+    messages = np.sin(2 * np.pi * t / steps + phase)
+    if agent_type != "cooperative" and noisy:
         messages[:, :, -1] = rng.normal(size=(episodes, steps, dims))
-    shape = (episodes, steps, len(roles))
-    return MessageLog(
-        messages=messages.astype(np.float32),
-        positions=rng.uniform(-1, 1, size=(*shape, 2)).astype(np.float32),
-        adjacency=np.zeros((*shape, len(roles)), dtype=bool),
-        roles=roles,
-        task_rewards=np.zeros(shape, dtype=np.float32),
-        train_rewards=np.zeros(shape, dtype=np.float32),
-        metadata={
-            "scenario": "discovery",
-            "policy": "synthetic",
-            "seed": 0,
-            "params_hash": "synthetic",
-            "agent_type": agent_type,
-        },
-    )
+    return messages, roles
 
 
 def run_stats(tmp_path: Path, logs: Path) -> subprocess.CompletedProcess:
@@ -68,12 +54,12 @@ def run_stats(tmp_path: Path, logs: Path) -> subprocess.CompletedProcess:
 
 
 @pytest.fixture(scope="module")
-def stats_outputs(tmp_path_factory):
+def stats_outputs(tmp_path_factory, message_log):
     tmp = tmp_path_factory.mktemp("stats")
     rng = np.random.default_rng(0)
     for agent_type in ["cooperative", *TYPES]:
-        noisy = agent_type == "faulty"
-        write_log(tmp / "logs" / f"{agent_type}.npz", synthetic_log(agent_type, rng, noisy))
+        messages, roles = synthetic_messages(agent_type, rng, noisy=agent_type == "faulty")
+        write_log(tmp / "logs" / f"{agent_type}.npz", message_log(messages, roles))
     result = run_stats(tmp, tmp / "logs")
     assert result.returncode == 0, result.stderr[-3000:]
     return tmp
