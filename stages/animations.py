@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from advcomm.cli import InputError, run
-from advcomm.messages import MessageLogError, read_log
+from advcomm.messages import read_log
 from advcomm.report.animation import animate
 
 
@@ -18,10 +18,7 @@ def main() -> None:
     args = parser.parse_args()
     if args.every < 1:
         raise InputError(f"invalid --every={args.every} (must be >= 1)")
-    try:
-        logs = {path: read_log(path) for path in args.logs}
-    except MessageLogError as err:
-        raise InputError(str(err)) from None
+    logs = {path: read_log(path) for path in args.logs}
     for path, log in logs.items():
         animate(log, args.out / f"{path.stem}.gif", every=args.every)
 

@@ -8,7 +8,7 @@ from pathlib import Path
 from advcomm.cli import InputError, load_params, require_scenario, run
 from advcomm.messages import write_log
 from advcomm.rollouts.record import message_log
-from advcomm.training.policy_file import PolicyFileError, load_policy
+from advcomm.training.policy_file import load_policy
 
 
 def main() -> None:
@@ -24,10 +24,7 @@ def main() -> None:
     known = ["cooperative", *params.agents.types, "omniscient"]
     if args.agent_type not in known:
         raise InputError(f"unknown agent type {args.agent_type!r}; known: {', '.join(known)}")
-    try:
-        _, meta = load_policy(args.policy)
-    except PolicyFileError as err:
-        raise InputError(str(err)) from None
+    _, meta = load_policy(args.policy)
     if meta["scenario"] != args.scenario:
         raise InputError(f"{args.policy} was trained on {meta['scenario']}, not {args.scenario}")
     write_log(args.out, message_log(params, args.scenario, args.agent_type, args.policy))

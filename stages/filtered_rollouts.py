@@ -12,11 +12,11 @@ import json
 from pathlib import Path
 
 from advcomm.cli import InputError, load_params, run
-from advcomm.detection import DetectorFileError, TemporalDetector
+from advcomm.detection import TemporalDetector
 from advcomm.evaluation.returns import episode_returns
-from advcomm.messages import MessageLogError, read_log, write_log
+from advcomm.messages import read_log, write_log
 from advcomm.rollouts.record import message_log
-from advcomm.training.policy_file import PolicyFileError, load_policy
+from advcomm.training.policy_file import load_policy
 
 
 def main() -> None:
@@ -31,12 +31,9 @@ def main() -> None:
     parser.add_argument("--out", type=Path, required=True, help="returns JSON")
     args = parser.parse_args()
     params = load_params(args.params)
-    try:
-        load_policy(args.policy)
-        window = TemporalDetector.load(args.detector).window
-        unfiltered = read_log(args.unfiltered)
-    except (PolicyFileError, DetectorFileError, MessageLogError) as err:
-        raise InputError(str(err)) from None
+    load_policy(args.policy)
+    window = TemporalDetector.load(args.detector).window
+    unfiltered = read_log(args.unfiltered)
     collected = (unfiltered.metadata["seed"], unfiltered.n_episodes)
     if collected != (params.seed, params.collect.episodes):
         raise InputError(

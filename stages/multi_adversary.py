@@ -14,13 +14,13 @@ import json
 from pathlib import Path
 
 from advcomm.cli import InputError, load_params, run
-from advcomm.detection import DetectorFileError, TemporalDetector
+from advcomm.detection import TemporalDetector
 from advcomm.evaluation.detection import detection_rates
 from advcomm.evaluation.returns import episode_returns
 from advcomm.messages import MessageLog, write_log
 from advcomm.params import Params
 from advcomm.rollouts.record import message_log
-from advcomm.training.policy_file import PolicyFileError, load_policy
+from advcomm.training.policy_file import load_policy
 
 RULES = ("mean_std", "median_mad")
 
@@ -37,11 +37,8 @@ def main() -> None:
     counts = getattr(params.schedule, f"{args.scenario}_multi_adversaries", None)
     if counts is None:
         raise InputError(f"{args.params}: no schedule.{args.scenario}_multi_adversaries")
-    try:
-        load_policy(args.malicious_policy)
-        detector = TemporalDetector.load(args.detector)
-    except (PolicyFileError, DetectorFileError) as err:
-        raise InputError(str(err)) from None
+    load_policy(args.malicious_policy)
+    detector = TemporalDetector.load(args.detector)
 
     for k in counts:
         summary, log = multi_adversary_run(

@@ -11,10 +11,10 @@ import argparse
 import json
 from pathlib import Path
 
-from advcomm.cli import InputError, load_params, run
-from advcomm.detection import DetectorFileError, TemporalDetector
+from advcomm.cli import load_params, run
+from advcomm.detection import TemporalDetector
 from advcomm.evaluation.detection import detection_rates, score_cells
-from advcomm.messages import MessageLogError, read_log
+from advcomm.messages import read_log
 
 RULES = ("mean_std", "median_mad")
 
@@ -28,13 +28,10 @@ def main() -> None:
     parser.add_argument("--out", type=Path, required=True, help="scores JSON")
     args = parser.parse_args()
     params = load_params(args.params)
-    try:
-        log = read_log(args.log)
-        detectors = {"temporal": TemporalDetector.load(args.detectors / "detector.pt")}
-        if (args.detectors / "detector_w1.pt").is_file():  # the W=1 ablation, if trained
-            detectors["spatial_w1"] = TemporalDetector.load(args.detectors / "detector_w1.pt")
-    except (MessageLogError, DetectorFileError) as err:
-        raise InputError(str(err)) from None
+    log = read_log(args.log)
+    detectors = {"temporal": TemporalDetector.load(args.detectors / "detector.pt")}
+    if (args.detectors / "detector_w1.pt").is_file():  # the W=1 ablation, if trained
+        detectors["spatial_w1"] = TemporalDetector.load(args.detectors / "detector_w1.pt")
 
     threshold = params.detection.filter.threshold_std
     result = {"agent_type": args.agent_type, "roles": list(log.roles), "detectors": {}}

@@ -15,8 +15,8 @@ import matplotlib
 matplotlib.use("Agg")  # headless: stages run on machines with no display
 import matplotlib.pyplot as plt
 
-from advcomm.cli import InputError, load_params, require_scenario, run
-from advcomm.messages import MessageLogError, read_log
+from advcomm.cli import load_params, require_scenario, run
+from advcomm.messages import read_log
 from advcomm.stats.thesis_tables import decay_by_row, thesis_statistics_tables
 
 
@@ -31,13 +31,10 @@ def main() -> None:
     args = parser.parse_args()
     params = load_params(args.params)
     require_scenario(params, args.scenario, args.params)
-    try:
-        logs = {
-            agent_type: read_log(args.logs / f"{agent_type}.npz")
-            for agent_type in ["cooperative", *params.agents.types, "omniscient"]
-        }
-    except MessageLogError as err:
-        raise InputError(str(err)) from None
+    logs = {
+        agent_type: read_log(args.logs / f"{agent_type}.npz")
+        for agent_type in ["cooperative", *params.agents.types, "omniscient"]
+    }
 
     s = params.stats
     tables = thesis_statistics_tables(args.scenario, logs, lag=s.lag, m=s.entropy_m)

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from advcomm.cli import InputError, load_params, require_scenario, run
 from advcomm.tracking import DEFAULT_TRACKING_URI
-from advcomm.training.policy_file import PolicyFileError, load_policy
+from advcomm.training.policy_file import load_policy
 from advcomm.training.stage import training_stage
 
 
@@ -31,10 +31,7 @@ def main() -> None:
             f"unknown agent type {args.agent_type!r}; agents.types in {args.params} lists "
             f"{', '.join(params.agents.types)}"
         )
-    try:
-        load_policy(args.coop_policy)  # fail before any compute, not after the env is built
-    except PolicyFileError as err:
-        raise InputError(str(err)) from None
+    load_policy(args.coop_policy)  # fail before any compute, not after the env is built
     training_stage(
         stage="train_adversary",
         params=params,

@@ -11,9 +11,9 @@ import os
 from pathlib import Path
 
 from advcomm.cli import InputError, load_params, require_scenario, run
-from advcomm.detection import DetectorFileError, TemporalDetector
+from advcomm.detection import TemporalDetector
 from advcomm.tracking import DEFAULT_TRACKING_URI
-from advcomm.training.policy_file import PolicyFileError, load_policy
+from advcomm.training.policy_file import load_policy
 from advcomm.training.stage import training_stage
 
 
@@ -27,11 +27,8 @@ def main() -> None:
     args = parser.parse_args()
     params = load_params(args.params)
     require_scenario(params, args.scenario, args.params)
-    try:
-        _, meta = load_policy(args.malicious_policy)
-        window = TemporalDetector.load(args.detector).window
-    except (PolicyFileError, DetectorFileError) as err:
-        raise InputError(str(err)) from None
+    _, meta = load_policy(args.malicious_policy)
+    window = TemporalDetector.load(args.detector).window
     if meta["agent_type"] != "malicious":
         raise InputError(f"{args.malicious_policy} is a {meta['agent_type']} policy, not malicious")
     training_stage(

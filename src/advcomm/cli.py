@@ -13,6 +13,7 @@ from pathlib import Path
 import yaml
 
 from advcomm.params import Params, ParamsError, parse_params
+from advcomm.validation import InputFileError
 
 
 class InputError(ValueError):
@@ -43,6 +44,6 @@ def run(main: Callable[[], None]) -> None:
     """Run a stage's ``main``; input errors become one line on stderr and exit code 2."""
     try:
         main()
-    except (InputError, ParamsError) as err:
+    except (InputError, ParamsError, InputFileError) as err:
         print(f"error: {err}", file=sys.stderr)
         sys.exit(2)

@@ -6,6 +6,14 @@ Users mistype params; a pydantic dump of nested errors buries the one fact they 
 from pydantic import ValidationError
 
 
+class InputFileError(ValueError):
+    """A missing, truncated or foreign input file (policy, message log, detector).
+
+    Stage CLIs report every such error as one line with exit code 2, wherever it is
+    raised, so readers raise it and stages need no wrapper of their own.
+    """
+
+
 def first_error(err: ValidationError, where: str, within: tuple[str, ...] = ()) -> str:
     """``"<where>: invalid <dotted.key>=<value> (<reason>)"`` for the first error found.
 

@@ -22,13 +22,14 @@ from torch import Tensor
 
 from advcomm.detection.graphs import _as_tensor, check_windows, sliding_windows
 from advcomm.messages.schema import MessageLog
+from advcomm.validation import InputFileError
 
 FILE_FORMAT = "advcomm-detector"
 FILE_VERSION = 1
 SCORE_CHUNK = 1024  # windows per forward pass in score_agents
 
 
-class DetectorFileError(ValueError):
+class DetectorFileError(InputFileError):
     """A detector file that is missing, unreadable, or not what the caller expected."""
 
 

@@ -15,6 +15,8 @@ from typing import Any
 
 import numpy as np
 
+from advcomm.validation import InputFileError
+
 # Metadata every log carries (name -> accepted types); any other JSON-able key may follow.
 REQUIRED_METADATA: dict[str, tuple[type, ...]] = {
     "scenario": (str,),
@@ -36,7 +38,7 @@ ARRAY_FIELDS: tuple[tuple[str, np.dtype, tuple[str, ...]], ...] = (
 _FINITE_FIELDS = ("messages", "positions", "task_rewards", "train_rewards")
 
 
-class MessageLogError(ValueError):
+class MessageLogError(InputFileError):
     """A message log that is inconsistent, or a log file that is missing or unreadable."""
 
 

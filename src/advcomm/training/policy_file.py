@@ -11,10 +11,12 @@ from typing import Any
 
 import torch
 
+from advcomm.validation import InputFileError
+
 FORMAT = "advcomm-policy/1"
 
 
-class PolicyFileError(ValueError):
+class PolicyFileError(InputFileError):
     """A policy file that is missing, unreadable or not an advcomm policy."""
 
 
