@@ -8,7 +8,7 @@ export PATH := $(abspath $(VENV))/bin:$(PATH)
 export MLFLOW_TRACKING_URI ?= sqlite:///mlflow.db
 
 .DEFAULT_GOAL := help
-.PHONY: help install test lint reproduce smoke demo mlflow-ui clean
+.PHONY: help install test lint reproduce smoke demo time-thesis mlflow-ui clean
 
 help: ## list the targets
 	@grep -hE '^[a-zA-Z0-9_.%-]+:.*## ' $(MAKEFILE_LIST) | \
@@ -39,6 +39,9 @@ smoke: $(STAMP) ## the whole DAG on the smoke profile, in a throw-away copy
 
 demo: $(STAMP) ## the DAG on the demo profile (learns visibly on a CPU) in ./demo-run
 	tools/smoke.sh $(CURDIR)/demo-run profiles/demo.yaml
+
+time-thesis: $(STAMP) ## measure the thesis profile's wall time here, stage by stage (hours)
+	$(PY) benchmarks/thesis_time.py --dest $(CURDIR)/timing-run --out $(CURDIR)/thesis_time.csv
 
 table-%: $(STAMP) ## table-6.1 ... table-6.13: rebuild what the table needs, print ours vs thesis
 	$(PY) tools/show_table.py $*
