@@ -31,10 +31,12 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+import yaml
 from mlflow.tracking import MlflowClient
 
-from advcomm.cli import load_params
-from advcomm.params import Params
+from advcomm.cli import InputError, load_params, run
+from advcomm.params import Params, parse_params
+from advcomm.profiles import merge
 from advcomm.tracking import EXPERIMENT
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -60,11 +62,8 @@ class StageTime:
         return self.measured_s + (self.thesis_units - self.measured_units) * self.per_unit_s
 
 
-def stage_order(copy: Path) -> list[str]:
-    """Every stage of the DAG, dependencies first, otherwise in ``dvc.yaml`` order.
-
-    (``dvc repro --dry`` stops at the first stage whose inputs do not exist yet.)
-    """
+def dag(copy: Path) -> tuple[list[str], dict[str, set[str]]]:
+    """The DAG's stages in ``dvc.yaml`` order, and the stages each one needs."""
 
     def dvc(*args: str) -> str:
         return subprocess.run(
@@ -75,10 +74,22 @@ def stage_order(copy: Path) -> list[str]:
     needs: dict[str, set[str]] = {s: set() for s in stages}
     for upstream, downstream in DAG_EDGE.findall(dvc("dag", "--dot")):
         needs[downstream].add(upstream)
+    return stages, needs
+
+
+def run_order(stages: list[str], needs: dict[str, set[str]], only: set[str]) -> list[str]:
+    """Dependencies first, otherwise in ``dvc.yaml`` order; with ``only`` (stage names
+    before ``@``), just those stages and what they need. (``dvc repro --dry`` cannot give
+    the order: it stops at the first stage whose inputs do not exist yet.)"""
+    wanted = {s for s in stages if not only or s.split("@")[0] in only}
+    frontier = list(wanted)
+    while frontier:
+        for upstream in needs[frontier.pop()] - wanted:
+            wanted.add(upstream)
+            frontier.append(upstream)
     order: list[str] = []
-    while len(order) < len(stages):
-        ready = next(s for s in stages if s not in order and needs[s] <= set(order))
-        order.append(ready)
+    while len(order) < len(wanted):
+        order.append(next(s for s in stages if s in wanted - set(order) and needs[s] <= set(order)))
     return order
 
 
@@ -172,30 +183,45 @@ def summary(rows: list[StageTime]) -> str:
     return "\n".join(lines)
 
 
-def main(argv: list[str] | None = None) -> None:
+def check_profile(profile: Path, only: set[str]) -> Params:
+    """The timing params, validated before anything runs."""
+    if not (ROOT / profile).is_file():
+        raise InputError(f"profile not found: {profile}")
+    base = yaml.safe_load((ROOT / "params.yaml").read_text())
+    timing = parse_params(merge(base, yaml.safe_load((ROOT / profile).read_text()) or {}))
+    for count in TRAINING_COUNTS.values():  # a per-iteration time needs two iterations
+        if getattr(timing.schedule, count) < 2:
+            raise InputError(f"{profile}: schedule.{count} must be >= 2 to time iterations")
+    known = {s.split("@")[0] for s in yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]}
+    if only - known:
+        raise InputError(f"--only: unknown stage {sorted(only - known)[0]!r}")
+    return timing
+
+
+def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--dest", type=Path, help="where the copy runs (default: a temp dir)")
-    parser.add_argument("--profile", default="profiles/timing.yaml")
+    parser.add_argument("--profile", type=Path, default=Path("profiles/timing.yaml"))
     parser.add_argument("--out", type=Path, default=Path("thesis_time.csv"))
-    args = parser.parse_args(argv)
+    parser.add_argument(
+        "--only", nargs="*", default=[], help="stage names (e.g. train_coop) and what they need"
+    )
+    args = parser.parse_args()
     thesis = load_params(ROOT / "params.yaml")
+    timing = check_profile(args.profile, set(args.only))
     copy = args.dest or Path(tempfile.mkdtemp(prefix="advcomm-timing-"))
-    subprocess.run([str(ROOT / "tools" / "scratch_copy.sh"), str(copy), args.profile], check=True)
+    subprocess.run(
+        [str(ROOT / "tools" / "scratch_copy.sh"), str(copy), str(args.profile)], check=True
+    )
     os.environ["MLFLOW_TRACKING_URI"] = f"sqlite:///{copy / 'mlflow.db'}"
     client = MlflowClient(os.environ["MLFLOW_TRACKING_URI"])
     logs = copy / "timing-logs"
     logs.mkdir(exist_ok=True)
-    copy_params = load_params(copy / "params.yaml")
-    for count in TRAINING_COUNTS.values():  # a per-iteration time needs two iterations
-        if getattr(copy_params.schedule, count) < 2:
-            raise SystemExit(f"{args.profile}: schedule.{count} must be >= 2 to time iterations")
     seen: set[str] = set()
     rows: list[StageTime] = []
-    for stage in stage_order(copy):
+    for stage in run_order(*dag(copy), set(args.only)):
         seconds = run_stage(copy, stage, logs)
-        timed = describe(
-            StageTime(stage, seconds), new_runs(client, seen), client, thesis, copy_params
-        )
+        timed = describe(StageTime(stage, seconds), new_runs(client, seen), client, thesis, timing)
         rows.append(timed)
         write_csv(args.out, rows)  # an interrupted run keeps what it measured
         print(f"{stage}: {seconds:.1f} s -> {timed.projected_s:.1f} s", flush=True)
@@ -204,4 +230,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run(main)
