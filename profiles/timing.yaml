@@ -3,8 +3,8 @@
 # (environments, steps, episodes, networks, PPO minibatches, windows) stays the thesis's,
 # so the per-iteration and per-epoch times measured here scale to the full schedule.
 schedule:
-  cooperative_iterations: 3
-  adversary_iterations: 3
-  omniscient_iterations: 3
+  cooperative_iterations: 2
+  adversary_iterations: 2
+  omniscient_iterations: 2
 detection:
   epochs: 2

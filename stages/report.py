@@ -4,7 +4,6 @@ per-hypothesis verdicts and the run's provenance, logged as a parent MLflow run.
 from __future__ import annotations
 
 import argparse
-import os
 from pathlib import Path
 
 import mlflow
@@ -15,7 +14,7 @@ from advcomm.report import verdicts
 from advcomm.report.document import report_markdown
 from advcomm.report.figures import FIGURES, plot_figure
 from advcomm.report.tables import SOURCES, load_ours, load_reference, side_by_side, to_markdown
-from advcomm.tracking import DEFAULT_TRACKING_URI, EXPERIMENT, git_commit, stage_run
+from advcomm.tracking import EXPERIMENT, git_commit, stage_run, tracking_uri
 from advcomm.training.experiment import resolve_device
 
 
@@ -58,12 +57,23 @@ def scenario_verdicts(ours: dict[str, pd.DataFrame], tables_root: Path) -> dict[
     }
 
 
-def stage_runs(tracking_uri: str) -> list:
-    mlflow.set_tracking_uri(tracking_uri)
+def stage_runs(uri: str) -> list:
+    """The newest finished run of each stage execution (those behind today's outputs),
+    oldest first; the report's own run is still running and is left out."""
+    mlflow.set_tracking_uri(uri)
     if mlflow.get_experiment_by_name(EXPERIMENT) is None:
         return []
-    runs = mlflow.search_runs(experiment_names=[EXPERIMENT], output_format="list")
-    return [r for r in runs if r.data.tags.get("stage") != "report" and r.info.end_time]
+    runs = mlflow.search_runs(
+        experiment_names=[EXPERIMENT],
+        filter_string="attributes.status = 'FINISHED'",
+        order_by=["attributes.start_time DESC"],
+        output_format="list",
+    )
+    newest: dict[str, mlflow.entities.Run] = {}
+    for r in runs:
+        if r.data.tags.get("stage") != "report":
+            newest.setdefault(r.info.run_name, r)
+    return sorted(newest.values(), key=lambda r: r.info.start_time)
 
 
 def main() -> None:
@@ -90,7 +100,7 @@ def main() -> None:
     for figure in FIGURES:
         plot_figure(figure, args.data, args.out / "figures" / f"figure_{figure}.png")
 
-    uri = os.environ.get("MLFLOW_TRACKING_URI", DEFAULT_TRACKING_URI)
+    uri = tracking_uri()
     children = stage_runs(uri)
     first_line = args.params.read_text().splitlines()[0]
     provenance = {

@@ -7,11 +7,10 @@ type's rewritten reward; the cooperative weights do not change (thesis 6.1.1, 6.
 from __future__ import annotations
 
 import argparse
-import os
 from pathlib import Path
 
 from advcomm.cli import InputError, load_params, require_scenario, run
-from advcomm.tracking import DEFAULT_TRACKING_URI
+from advcomm.tracking import tracking_uri
 from advcomm.training.policy_file import load_policy
 from advcomm.training.stage import training_stage
 
@@ -40,7 +39,7 @@ def main() -> None:
         mode="adversarial",
         iterations=params.schedule.adversary_iterations,
         out_dir=args.out,
-        tracking_uri=os.environ.get("MLFLOW_TRACKING_URI", DEFAULT_TRACKING_URI),
+        tracking_uri=tracking_uri(),
         init_policy=args.coop_policy,
         n_adversaries=1,
     )

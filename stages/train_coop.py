@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import os
 from pathlib import Path
 
 from advcomm.cli import load_params, require_scenario, run
-from advcomm.tracking import DEFAULT_TRACKING_URI
+from advcomm.tracking import tracking_uri
 from advcomm.training.stage import training_stage
 
 
@@ -27,7 +26,7 @@ def main() -> None:
         mode="cooperative",
         iterations=params.schedule.cooperative_iterations,
         out_dir=args.out,
-        tracking_uri=os.environ.get("MLFLOW_TRACKING_URI", DEFAULT_TRACKING_URI),
+        tracking_uri=tracking_uri(),
     )
 
 

@@ -8,7 +8,6 @@ spatial-only detector with a one-step window is trained for the W=1 vs W>1 ablat
 from __future__ import annotations
 
 import argparse
-import os
 import time
 from pathlib import Path
 
@@ -17,7 +16,7 @@ import mlflow
 from advcomm.cli import InputError, load_params, run
 from advcomm.detection import make_detector
 from advcomm.messages import MessageLogError, read_log
-from advcomm.tracking import DEFAULT_TRACKING_URI, stage_run
+from advcomm.tracking import stage_run, tracking_uri
 
 
 def main() -> None:
@@ -45,7 +44,7 @@ def main() -> None:
     if d.window > log.n_steps:
         raise InputError(f"detection.window={d.window} exceeds the log's {log.n_steps} steps")
 
-    uri = os.environ.get("MLFLOW_TRACKING_URI", DEFAULT_TRACKING_URI)
+    uri = tracking_uri()
     tags = {"scenario": args.scenario, "agent_type": "cooperative", "detector": d.detector}
     with stage_run(
         uri, "train_detector", d.model_dump(), tags, run_name=f"train_detector:{args.scenario}"

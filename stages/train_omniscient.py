@@ -7,12 +7,11 @@ detector frozen, so the adversary can learn to avoid detection (thesis 5.2, H5).
 from __future__ import annotations
 
 import argparse
-import os
 from pathlib import Path
 
 from advcomm.cli import InputError, load_params, require_scenario, run
 from advcomm.detection import TemporalDetector
-from advcomm.tracking import DEFAULT_TRACKING_URI
+from advcomm.tracking import tracking_uri
 from advcomm.training.policy_file import load_policy
 from advcomm.training.stage import training_stage
 
@@ -39,7 +38,7 @@ def main() -> None:
         mode="adversarial",
         iterations=params.schedule.omniscient_iterations,
         out_dir=args.out,
-        tracking_uri=os.environ.get("MLFLOW_TRACKING_URI", DEFAULT_TRACKING_URI),
+        tracking_uri=tracking_uri(),
         init_policy=args.malicious_policy,
         n_adversaries=1,
         message_filter={

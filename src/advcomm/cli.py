@@ -13,6 +13,7 @@ from pathlib import Path
 import yaml
 
 from advcomm.params import Params, ParamsError, parse_params
+from advcomm.tracking import dvc_stage_run
 from advcomm.validation import InputFileError
 
 
@@ -41,9 +42,11 @@ def require_scenario(params: Params, scenario: str, path: Path) -> None:
 
 
 def run(main: Callable[[], None]) -> None:
-    """Run a stage's ``main``; input errors become one line on stderr and exit code 2."""
+    """Run a stage's ``main`` (in its DVC stage's MLflow run); input errors become one
+    line on stderr and exit code 2."""
     try:
-        main()
+        with dvc_stage_run():
+            main()
     except (InputError, ParamsError, InputFileError) as err:
         print(f"error: {err}", file=sys.stderr)
         sys.exit(2)

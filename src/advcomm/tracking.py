@@ -1,11 +1,14 @@
 """MLflow tracking: one run per stage execution, tagged so runs can be compared.
 
-The tracking URI is passed in by the caller (stages default to ``sqlite:///mlflow.db``
-and honour ``MLFLOW_TRACKING_URI``); nothing here reads the environment.
+Under ``dvc repro`` every stage CLI runs inside a run named after its DVC stage
+(``DVC_STAGE``, set by DVC), so every stage execution has its wall time and commit on
+record; a stage that tracks more (params, per-iteration metrics) logs into that run.
+Stages track to ``sqlite:///mlflow.db`` unless ``MLFLOW_TRACKING_URI`` says otherwise.
 """
 
 from __future__ import annotations
 
+import os
 import subprocess
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
@@ -16,6 +19,10 @@ import mlflow
 
 EXPERIMENT = "advcomm"
 DEFAULT_TRACKING_URI = "sqlite:///mlflow.db"
+
+
+def tracking_uri() -> str:
+    return os.environ.get("MLFLOW_TRACKING_URI", DEFAULT_TRACKING_URI)
 
 
 def git_commit(cwd: Path | None = None) -> str:
@@ -49,10 +56,31 @@ def stage_run(
     tags: Mapping[str, str],
     run_name: str | None = None,
 ) -> Iterator[mlflow.ActiveRun]:
-    """Start an MLflow run for one stage execution, logging params and tags up front."""
+    """The MLflow run of one stage execution, with params and tags logged up front.
+
+    Inside the run ``dvc_stage_run`` opened, that run is used (one run per execution).
+    """
+    active = mlflow.active_run()
+    if active is not None:
+        mlflow.set_tags({"stage": stage, **tags})
+        mlflow.log_params(flatten(params))
+        yield active
+        return
     mlflow.set_tracking_uri(tracking_uri)
     mlflow.set_experiment(EXPERIMENT)
     with mlflow.start_run(run_name=run_name or stage) as run:
         mlflow.set_tags({"stage": stage, "git_commit": git_commit(), **tags})
         mlflow.log_params(flatten(params))
         yield run
+
+
+@contextmanager
+def dvc_stage_run() -> Iterator[None]:
+    """A run named after the DVC stage being executed, when ``dvc repro`` runs us."""
+    name = os.environ.get("DVC_STAGE")
+    if not name:
+        yield
+        return
+    tags = {"dvc_stage": name}
+    with stage_run(tracking_uri(), name.split("@")[0], {}, tags, run_name=name):
+        yield

@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -74,15 +75,32 @@ def test_smoke_profile_was_applied(smoke_copy):
     assert summary["episodes"] == 2  # 1 episode x 2 envs, not the thesis's 60 envs
 
 
-def test_one_mlflow_run_per_training_stage_execution(smoke_copy):
-    lock = yaml.safe_load((smoke_copy / "dvc.lock").read_text())
-    trained = sorted(name.split("@")[0] for name in lock["stages"] if name.startswith("train_"))
+def smoke_runs(smoke_copy: Path) -> list:
     mlflow.set_tracking_uri(f"sqlite:///{smoke_copy / 'mlflow.db'}")
-    runs = mlflow.search_runs(experiment_names=["advcomm"], output_format="list")
-    stages = sorted(run.data.tags["stage"] for run in runs if run.data.tags["stage"] != "report")
-    assert stages == trained
+    return mlflow.search_runs(experiment_names=["advcomm"], output_format="list")
+
+
+def test_one_finished_mlflow_run_per_stage_execution(smoke_copy):
+    lock = yaml.safe_load((smoke_copy / "dvc.lock").read_text())
+    runs = smoke_runs(smoke_copy)
+    assert sorted(r.data.tags["dvc_stage"] for r in runs) == sorted(lock["stages"])
+    assert {r.info.status for r in runs} == {"FINISHED"}
+    assert all(r.info.run_name == r.data.tags["dvc_stage"] for r in runs)
+    trained = [r for r in runs if r.data.tags["stage"].startswith("train_")]
     # per scenario: cooperative, four adversary types, omniscient, detector
     assert len(trained) == 2 * (1 + 4 + 1 + 1)
+    for run in trained:  # the stage's own params and metrics land in its one run
+        assert run.data.params and run.data.metrics, run.info.run_name
+
+
+def test_report_lists_the_wall_time_of_every_stage_run_before_it(smoke_copy):
+    report = (smoke_copy / "reports" / "REPORT.md").read_text()
+    runs = smoke_runs(smoke_copy)
+    started = next(r.info.start_time for r in runs if r.info.run_name == "report")
+    before = [r.info.run_name for r in runs if r.info.end_time <= started]
+    assert len(before) >= len(runs) - 3  # all but the report and, maybe, the animations
+    for stage in before:
+        assert re.search(rf"^- {re.escape(stage)}: [0-9.]+ s$", report, re.MULTILINE), stage
 
 
 @pytest.mark.parametrize(("scenario", "table"), STATS_TABLES)
@@ -117,12 +135,12 @@ def test_report_has_verdicts_for_every_hypothesis_and_both_sides(smoke_copy):
 
 
 def test_report_is_the_parent_mlflow_run_of_the_stage_runs(smoke_copy):
-    mlflow.set_tracking_uri(f"sqlite:///{smoke_copy / 'mlflow.db'}")
-    runs = mlflow.search_runs(experiment_names=["advcomm"], output_format="list")
+    runs = smoke_runs(smoke_copy)
     report = [r for r in runs if r.data.tags["stage"] == "report"]
     assert len(report) == 1
-    children = [r for r in runs if r.data.tags["stage"] != "report"]
-    assert all(r.data.tags["mlflow.parentRunId"] == report[0].info.run_id for r in children)
+    before = [r for r in runs if r.info.end_time <= report[0].info.start_time]
+    assert len(before) >= len(runs) - 3  # all but the report and, maybe, the animations
+    assert all(r.data.tags["mlflow.parentRunId"] == report[0].info.run_id for r in before)
 
 
 def test_make_table_prints_ours_and_the_thesis(smoke_copy):

@@ -34,7 +34,7 @@ def report_markdown(
         "",
         *[f"- {key}: `{value}`" for key, value in provenance.items()],
         "",
-        "Wall time of tracked stage runs (MLflow):",
+        "Wall time of each stage, from its newest MLflow run:",
         "",
         *[f"- {stage}: {seconds:.1f} s" for stage, seconds in stage_times.items()],
         "",
