@@ -40,7 +40,7 @@ smoke: $(STAMP) ## the whole DAG on the smoke profile, in a throw-away copy
 demo: $(STAMP) ## the DAG on the demo profile (learns visibly on a CPU) in ./demo-run
 	tools/smoke.sh $(CURDIR)/demo-run profiles/demo.yaml
 
-time-thesis: $(STAMP) ## measure the thesis profile's wall time here, stage by stage (hours)
+time-thesis: $(STAMP) ## measure the thesis profile's wall time here, stage by stage (~50 min on 2 CPU cores)
 	$(PY) benchmarks/thesis_time.py --dest $(CURDIR)/timing-run --out $(CURDIR)/thesis_time.csv
 
 table-%: $(STAMP) ## table-6.1 ... table-6.13: rebuild what the table needs, print ours vs thesis
