@@ -36,7 +36,7 @@ from mlflow.tracking import MlflowClient
 
 from advcomm.cli import InputError, load_params, run
 from advcomm.params import Params, parse_params
-from advcomm.profiles import merge
+from advcomm.profiles import applied
 from advcomm.tracking import EXPERIMENT
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -187,8 +187,10 @@ def check_profile(profile: Path, only: set[str]) -> Params:
     """The timing params, validated before anything runs."""
     if not (ROOT / profile).is_file():
         raise InputError(f"profile not found: {profile}")
-    base = yaml.safe_load((ROOT / "params.yaml").read_text())
-    timing = parse_params(merge(base, yaml.safe_load((ROOT / profile).read_text()) or {}))
+    try:
+        timing = parse_params(applied(ROOT / "params.yaml", ROOT / profile))
+    except ValueError as err:
+        raise InputError(f"{profile}: {err}") from None
     for count in TRAINING_COUNTS.values():  # a per-iteration time needs two iterations
         if getattr(timing.schedule, count) < 2:
             raise InputError(f"{profile}: schedule.{count} must be >= 2 to time iterations")

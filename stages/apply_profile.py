@@ -8,7 +8,7 @@ from pathlib import Path
 import yaml
 
 from advcomm.cli import InputError, load_params, run
-from advcomm.profiles import merge
+from advcomm.profiles import applied
 
 
 def main() -> None:
@@ -19,9 +19,8 @@ def main() -> None:
     if not args.profile.is_file():
         raise InputError(f"profile not found: {args.profile}")
     load_params(args.params)  # the base must be valid before it is changed
-    base = yaml.safe_load(args.params.read_text())
     try:
-        merged = merge(base, yaml.safe_load(args.profile.read_text()) or {})
+        merged = applied(args.params, args.profile)
     except ValueError as err:
         raise InputError(f"{args.profile}: {err}") from None
     args.params.write_text(

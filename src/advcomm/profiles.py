@@ -1,4 +1,4 @@
-"""Profiles: small override files merged onto params.yaml (smoke, demo).
+"""Profiles: small override files merged onto params.yaml (smoke, demo, timing).
 
 A profile changes sizes, never semantics, so the smoke pipeline exercises the exact
 code and DAG of the thesis run, only with tiny numbers.
@@ -6,7 +6,10 @@ code and DAG of the thesis run, only with tiny numbers.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
+
+import yaml
 
 
 def merge(
@@ -27,3 +30,9 @@ def merge(
         else:
             merged[key] = value
     return merged
+
+
+def applied(params: Path, profile: Path) -> dict[str, Any]:
+    """The raw params of ``params`` with ``profile`` merged on (not yet validated)."""
+    base = yaml.safe_load(params.read_text())
+    return merge(base, yaml.safe_load(profile.read_text()) or {})

@@ -11,7 +11,7 @@ from __future__ import annotations
 import os
 import subprocess
 from collections.abc import Iterator, Mapping
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
 from typing import Any
 
@@ -61,14 +61,10 @@ def stage_run(
     Inside the run ``dvc_stage_run`` opened, that run is used (one run per execution).
     """
     active = mlflow.active_run()
-    if active is not None:
-        mlflow.set_tags({"stage": stage, **tags})
-        mlflow.log_params(flatten(params))
-        yield active
-        return
-    mlflow.set_tracking_uri(tracking_uri)
-    mlflow.set_experiment(EXPERIMENT)
-    with mlflow.start_run(run_name=run_name or stage) as run:
+    if active is None:
+        mlflow.set_tracking_uri(tracking_uri)
+        mlflow.set_experiment(EXPERIMENT)
+    with nullcontext(active) if active else mlflow.start_run(run_name=run_name or stage) as run:
         mlflow.set_tags({"stage": stage, "git_commit": git_commit(), **tags})
         mlflow.log_params(flatten(params))
         yield run

@@ -8,11 +8,10 @@ import sys
 from pathlib import Path
 
 import pytest
-import yaml
 
 from advcomm.cli import InputError, load_params
 from advcomm.params import parse_params
-from advcomm.profiles import merge
+from advcomm.profiles import applied
 
 ROOT = Path(__file__).resolve().parents[2]
 spec = importlib.util.spec_from_file_location("thesis_time", ROOT / "benchmarks/thesis_time.py")
@@ -57,12 +56,7 @@ def test_projection_adds_the_skipped_units_at_the_measured_rate():
 def test_timing_profile_cuts_only_iteration_counts_and_epochs():
     """Per-unit times scale to the thesis only if every size that sets a unit's cost is kept."""
     thesis = load_params(ROOT / "params.yaml").model_dump()
-    timing = parse_params(
-        merge(
-            yaml.safe_load((ROOT / "params.yaml").read_text()),
-            yaml.safe_load((ROOT / "profiles/timing.yaml").read_text()),
-        )
-    ).model_dump()
+    timing = parse_params(applied(ROOT / "params.yaml", ROOT / "profiles/timing.yaml")).model_dump()
     changed = {
         f"{section}.{key}"
         for section in thesis
