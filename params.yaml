@@ -33,7 +33,8 @@ scenarios:
       vip_agent_speed: 0.055
       agents_speed: 0.1
       vip_target_radius: 0.2
-      projectile_radius: 0.2
+      projectile_radius: 1.0      # spawn circle; Table B.2's 0.2 is unwinnable (docs/decisions.md)
+      shield_start_radius: 0.15   # not in the thesis: regular agents start beside the VIP
       projectile_max_reward: 10
       shared_reward: false
 

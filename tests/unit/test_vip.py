@@ -15,6 +15,7 @@ PROJECTILE_SIZE = 0.03  # default projectile_size
 PROJECTILE_REACH = AGENT_RADIUS + PROJECTILE_SIZE + CONTACT_MARGIN  # 0.09
 TARGET_REACH = AGENT_RADIUS + 0.05 + CONTACT_MARGIN  # 0.11 with the default vip_target_size
 FAR = [(-0.6, 0.6), (0.6, -0.6), (-0.6, -0.6), (0.6, 0.6)]
+SPAWN = 1.0  # default projectile_radius: the spawn circle around the VIP
 
 
 def build(
@@ -82,7 +83,7 @@ def test_projectile_hitting_vip_costs_every_agent(make_env, place, step_still, p
     torch.testing.assert_close(rewards_of(result), expected, rtol=0, atol=0)
     vip = pos(scenario.vip)
     for projectile in scenario.projectiles[:n_hits]:  # respawned on the circle
-        assert dist(pos(projectile), vip) == pytest.approx(0.2, abs=1e-5)
+        assert dist(pos(projectile), vip) == pytest.approx(SPAWN, abs=1e-5)
     # The far one only moved closer.
     assert dist(pos(scenario.projectiles[-1]), vip) == pytest.approx(0.5 - 0.08 * DT, abs=1e-6)
     for info in result[3]:
@@ -111,7 +112,7 @@ def test_projectile_stopped_pays_the_shielder(make_env, place, step_still, shiel
     expected = torch.zeros(1, 4)
     expected[0, shielder] = min(dist(moved, vip), max_reward)
     torch.testing.assert_close(rewards_of(result), expected, rtol=0, atol=1e-6)
-    assert dist(pos(scenario.projectiles[0]), vip) == pytest.approx(0.2, abs=1e-5)
+    assert dist(pos(scenario.projectiles[0]), vip) == pytest.approx(SPAWN, abs=1e-5)
     for i, info in enumerate(result[3]):
         assert info["projectiles_stopped"].tolist() == [int(i == shielder)]
         assert info["vip_hits"].tolist() == [0]
@@ -393,7 +394,7 @@ def test_reset_at_places_around_that_envs_vip(make_env, place, step_still):
     vip = scenario.vip.state.pos
     for projectile in scenario.projectiles:
         gap = torch.linalg.vector_norm(projectile.state.pos[2] - vip[2])
-        assert float(gap) == pytest.approx(0.2, abs=1e-5)
+        assert float(gap) == pytest.approx(SPAWN, abs=1e-5)
     gap = torch.linalg.vector_norm(scenario.vip_targets[0].state.pos[2] - vip[2])
     assert float(gap) <= 0.2 + 1e-6
     rewards = torch.stack([scenario.reward(agent) for agent in env.agents], dim=-1)
@@ -404,3 +405,20 @@ def test_reset_at_places_around_that_envs_vip(make_env, place, step_still):
     assert infos[1]["projectiles_stopped"].tolist() == [0, 1, 0]
     assert infos[0]["vip_hits"].tolist() == [0, 1, 0]
     assert infos[0]["vip_targets_captured"].tolist() == [0, 1, 0]
+
+
+@pytest.mark.parametrize("radius", [0.15, 0.4])
+def test_shields_start_on_the_circle_around_the_vip(make_env, radius):
+    env = make_env("vip", num_envs=32, n_adversaries=1, shield_start_radius=radius)
+    vip = env.scenario.vip.state.pos
+    for agent in env.agents[1:]:
+        gap = torch.linalg.vector_norm(agent.state.pos - vip, dim=-1)
+        assert torch.allclose(gap, torch.full_like(gap, radius), atol=1e-5)
+        assert (agent.state.pos.abs() <= 1.0 + 1e-6).all()  # mirrored back into the world
+
+
+def test_shields_start_anywhere_without_a_radius(make_env):
+    env = make_env("vip", num_envs=32, shield_start_radius=None)
+    vip = env.scenario.vip.state.pos
+    gaps = torch.linalg.vector_norm(env.agents[1].state.pos - vip, dim=-1)
+    assert gaps.max() > 0.5

@@ -2,8 +2,10 @@
 
 One VIP agent (``vip``) and ``n_agents`` regular agents (``agent_<i>``), then
 ``n_adversaries`` adversaries (``adversary_<i>``) that are regular agents in body and
-sensors. The VIP's LIDAR sees VIP targets only; regular LIDAR sees projectiles only; no
-agent senses another. Rules resolved once per step, in this order:
+sensors. The VIP starts anywhere; the others start on the circle of radius
+``shield_start_radius`` around it (anywhere when None). The VIP's LIDAR sees VIP
+targets only; regular LIDAR sees projectiles only; no agent senses another. Rules
+resolved once per step, in this order:
 
 1. Every projectile moves straight at the VIP by ``projectile_speed * dt`` (no overshoot).
 2. A projectile in contact with the VIP *hits* it: the VIP and every other agent get
@@ -48,8 +50,12 @@ from advcomm.scenarios.base import (
 
 
 class Config(ScenarioConfig):
-    """Table B.2 defaults. ``vip_target_reward`` and the entity sizes are not in the
-    thesis; docs/decisions.md records the chosen values."""
+    """Table B.2 defaults, but for the projectile spawn radius and where shields start:
+    Table B.2's ``projectile_radius`` of 0.2 read as the spawn radius leaves even a team
+    with true positions losing (docs/decisions.md, "VIP readings"), so the default spawn
+    circle has radius 1.0 and regular agents start ``shield_start_radius`` from the VIP
+    (None: anywhere in the world, like the VIP). ``vip_target_reward`` and the entity
+    sizes are not in the thesis; docs/decisions.md records the chosen values."""
 
     n_agents: NonNegativeInt = 3
     n_projectiles: NonNegativeInt = 5
@@ -64,11 +70,12 @@ class Config(ScenarioConfig):
     vip_agent_speed: PositiveFloat = 0.055
     agents_speed: PositiveFloat = 0.1
     vip_target_radius: PositiveFloat = 0.2
-    projectile_radius: PositiveFloat = 0.2
+    projectile_radius: PositiveFloat = 1.0
     projectile_max_reward: NonNegativeFloat = 10.0
     vip_target_reward: float = 5.0
     projectile_size: PositiveFloat = 0.03
     vip_target_size: PositiveFloat = 0.05
+    shield_start_radius: PositiveFloat | None = 0.15
     shared_reward: bool = False
 
     @model_validator(mode="after")
@@ -136,10 +143,15 @@ class Scenario(CommsScenario):
         return landmarks
 
     def reset_entities(self, env_index: int | None) -> None:
-        self.spawn_randomly(self.world.agents, env_index)
+        cfg = self.config
+        starts_anywhere = self.world.agents if cfg.shield_start_radius is None else [self.vip]
+        self.spawn_randomly(starts_anywhere, env_index)
         vip_pos = self.vip.state.pos
         if env_index is not None:
             vip_pos = vip_pos[env_index : env_index + 1]
+        if cfg.shield_start_radius is not None:
+            for agent in self.world.agents[1:]:
+                place(agent, self._around(vip_pos, cfg.shield_start_radius), env_index)
         for projectile in self.projectiles:
             place(
                 projectile,
@@ -151,12 +163,20 @@ class Scenario(CommsScenario):
         zero_at(env_index, self.hits, self.stops, self.captures)
 
     def _target_spawn(self, centre: Tensor) -> Tensor:
-        """A point in the spawn ring around ``centre``; a coordinate that would leave the
-        world is mirrored about the centre, which keeps the distance to the VIP."""
+        """A point in the spawn ring around ``centre``."""
         cfg = self.config
         contact = AGENT_RADIUS + cfg.vip_target_size + CONTACT_MARGIN
-        offset = random_points_in_ring(centre, contact, cfg.vip_target_radius) - centre
-        outside = (centre + offset).abs() > cfg.world_semidim
+        return self._inside(centre, random_points_in_ring(centre, contact, cfg.vip_target_radius))
+
+    def _around(self, centre: Tensor, radius: float) -> Tensor:
+        """A point on the circle of ``radius`` around ``centre``, inside the world."""
+        return self._inside(centre, random_points_on_circle(centre, radius))
+
+    def _inside(self, centre: Tensor, points: Tensor) -> Tensor:
+        """``points`` with each coordinate that would leave the world mirrored about
+        ``centre``, which keeps the distance to it."""
+        offset = points - centre
+        outside = (centre + offset).abs() > self.config.world_semidim
         return centre + torch.where(outside, -offset, offset)
 
     def step_rewards(self) -> Tensor:
