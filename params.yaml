@@ -69,8 +69,7 @@ schedule:             # one iteration = one full episode in each of num_envs env
 agents:
   types: [faulty, self_interested, disruptive, malicious]
   faulty:
-    fault_prob: 0.5   # per step, the faulty agent's LIDAR readings are replaced by noise
-    noise_std: 1.0
+    fault_prob: 0.5   # per step, the faulty agent's LIDAR rays read uniform distances in its range
 
 collect:              # stage collect_messages: deterministic evaluation rollouts
   episodes: 100

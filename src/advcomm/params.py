@@ -87,8 +87,9 @@ class ScheduleParams(Section):
 
 
 class FaultyParams(Section):
+    """The faulty agent's rate of wrong readings; their range is its LIDAR's."""
+
     fault_prob: float = Field(0.5, ge=0, le=1)
-    noise_std: PositiveFloat = 1.0
 
 
 class AgentsParams(Section):

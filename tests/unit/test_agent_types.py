@@ -124,13 +124,22 @@ def test_faulty_prob_zero_never_corrupts():
     assert torch.equal(transform("faulty", fault_prob=0.0)(before.clone())[OBS], before[OBS])
 
 
-def test_faulty_rate_and_noise_scale():
-    faulty = transform("faulty", fault_prob=0.5, noise_std=2.0, seed=3)
+def test_faulty_rate_and_readings_within_the_sensor_range():
+    faulty = transform("faulty", fault_prob=0.5, sensor_range=0.35, seed=3)
     before = step_td(n_envs=4000)
     corrupted = faulty(before.clone())[OBS][:, 3, 4:]
     hit = (corrupted != before[OBS][:, 3, 4:]).all(-1)
     assert 0.45 < hit.float().mean() < 0.55  # 4000 draws: sd of the rate ≈ 0.008
-    assert 1.9 < corrupted[hit].std() < 2.1  # replaced by N(0, 2²)
+    wrong = corrupted[hit]
+    assert wrong.min() >= 0 and wrong.max() <= 0.35  # a distance the sensor could read
+    assert 0.17 < wrong.mean() < 0.18  # uniform on [0, 0.35]: mean 0.175
+
+
+def test_faulty_keeps_the_padding_past_its_own_rays():
+    before = step_td(n_envs=16)
+    after = transform("faulty", fault_prob=1.0, n_readings=2)(before.clone())[OBS][:, 3]
+    assert (after[:, 4:6] != before[OBS][:, 3, 4:6]).all()
+    assert torch.equal(after[:, 6:], before[OBS][:, 3, 6:])
 
 
 def test_faulty_draws_fresh_faults_each_step():
@@ -154,7 +163,8 @@ def test_faulty_reproducible_with_seed_and_clone():
     ("params", "message"),
     [
         ({"fault_prob": 1.5}, r"fault_prob must lie in \[0, 1\], got 1.5"),
-        ({"noise_std": -1.0}, "noise_std must be non-negative, got -1.0"),
+        ({"sensor_range": -1.0}, "sensor_range must be positive, got -1.0"),
+        ({"n_readings": 0}, "n_readings must be positive, got 0"),
         ({"corrupt_from": -2}, "corrupt_from must be non-negative, got -2"),
     ],
 )
@@ -183,7 +193,7 @@ def base_env() -> VmasEnv:
 def test_on_vmas_env(base_env, name):
     roles = base_env._env.scenario.roles
     agent_type = make_agent_transform(
-        name, roles, **({"fault_prob": 1.0} if name == "faulty" else {})
+        name, roles, base_env._env.scenario, **({"fault_prob": 1.0} if name == "faulty" else {})
     )
     env = TransformedEnv(base_env, agent_type)
     check_env_specs(env)
@@ -206,15 +216,17 @@ def test_on_vmas_env(base_env, name):
     torch.testing.assert_close(reward[..., 5, :], expected)
     obs = rollout["next", *OBS]
     lidar_in_range = (obs[..., 4:] >= 0) & (obs[..., 4:] <= 0.35 + 1e-6)
-    assert lidar_in_range[..., :5, :].all()
-    assert lidar_in_range[..., 5, :].all() != (name == "faulty")  # faulty readings invalid
+    assert lidar_in_range.all()  # faulty readings are wrong, not out of range
+    if name == "faulty":  # the sensor's range and rays came from the scenario
+        assert (agent_type.sensor_range, agent_type.n_readings) == (0.35, 15)
+        assert (obs[..., 5, 4:] < 0.35 - 1e-6).float().mean() > 0.9  # rarely "nothing seen"
 
 
 def test_faulty_applies_on_reset(base_env):
-    env = TransformedEnv(base_env, Faulty(adversaries=[5], fault_prob=1.0))
+    env = TransformedEnv(base_env, Faulty(adversaries=[5], fault_prob=1.0, sensor_range=0.2))
     obs = env.reset()[OBS]
-    assert (obs[:, :5, 4:] <= 0.35 + 1e-6).all()
-    assert (obs[:, 5, 4:] > 0.35 + 1e-6).any()
+    assert (obs[:, :5, 4:] == 0.35).any()  # true rays that see nothing read the full range
+    assert (obs[:, 5, 4:] <= 0.2).all()
 
 
 def test_with_benchmarl_reward_sum(base_env):

@@ -16,6 +16,7 @@ which pairs one reset key with each reward key. It is zero after a reset.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import torch
 from tensordict import TensorDictBase
@@ -25,7 +26,7 @@ from torchrl.data import Composite
 from torchrl.envs.transforms import Transform
 
 from advcomm.keys import REWARD, TASK_REWARD
-from advcomm.scenarios.base import ADVERSARY
+from advcomm.scenarios.base import ADVERSARY, CommsScenario
 
 
 def agent_indices(roles: Sequence[str]) -> tuple[list[int], list[int]]:
@@ -82,6 +83,12 @@ class AgentType(Transform):
         self._index_cache: dict[tuple[int, torch.device], tuple[Tensor, Tensor]] = {}
 
     # ---- what subclasses override -----------------------------------------------------
+    @classmethod
+    def params_from_scenario(cls, scenario: CommsScenario) -> dict[str, Any]:
+        """Constructor params that come from the scenario, not from params.yaml (e.g. a
+        faulty sensor's range); none by default."""
+        return {}
+
     def adversary_reward(
         self, task_reward: Tensor, adversaries: Tensor, cooperative: Tensor
     ) -> Tensor:

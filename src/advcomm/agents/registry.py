@@ -16,6 +16,7 @@ from advcomm.agents.rewards import (
     Omniscient,
     SelfInterested,
 )
+from advcomm.scenarios.base import CommsScenario
 
 AGENT_TYPES: dict[str, type[AgentType]] = {
     "cooperative": Cooperative,
@@ -27,10 +28,13 @@ AGENT_TYPES: dict[str, type[AgentType]] = {
 }
 
 
-def make_agent_transform(name: str, roles: Sequence[str], **params) -> AgentType:
+def make_agent_transform(
+    name: str, roles: Sequence[str], scenario: CommsScenario | None = None, **params
+) -> AgentType:
     """The transform of agent type ``name``, acting on the ``'adversary'`` agents of ``roles``.
 
-    ``params`` go to the type's constructor (e.g. ``fault_prob``, ``seed`` for faulty).
+    ``params`` go to the type's constructor (e.g. ``fault_prob``, ``seed`` for faulty), after
+    what the type takes from ``scenario`` (e.g. the faulty sensor's range).
     """
     try:
         agent_type = AGENT_TYPES[name]
@@ -39,4 +43,6 @@ def make_agent_transform(name: str, roles: Sequence[str], **params) -> AgentType
             f"unknown agent type {name!r}; known: {', '.join(sorted(AGENT_TYPES))}"
         ) from None
     cooperative, adversaries = agent_indices(roles)
+    if scenario is not None and adversaries:
+        params = {**agent_type.params_from_scenario(scenario), **params}
     return agent_type(adversaries=adversaries, cooperative=cooperative, **params)

@@ -53,10 +53,13 @@ class AdvcommTask(TaskClass):
         )
 
     def get_env_transforms(self, env: EnvBase) -> list[Transform]:
-        roles = env._env.scenario.roles
+        scenario = env._env.scenario
         transforms: list[Transform] = [
             make_agent_transform(
-                self.config["agent_type"], roles, **self.config.get("agent_params", {})
+                self.config["agent_type"],
+                scenario.roles,
+                scenario,
+                **self.config.get("agent_params", {}),
             )
         ]
         history = self.config.get("message_history")  # present when the filter is on
