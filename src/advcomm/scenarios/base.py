@@ -135,6 +135,7 @@ class CommsScenario(BaseScenario, abc.ABC):
         agent.role = role
         agent.index = len(world.agents)
         agent.n_readings = lidar.n_rays
+        agent.lidar = lidar
         world.add_agent(agent)
         self._roles.append(role)
         return agent
