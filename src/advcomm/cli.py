@@ -6,6 +6,7 @@ with exit code 2 before any compute; anything else is a bug and keeps its traceb
 
 from __future__ import annotations
 
+import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -44,6 +45,9 @@ def require_scenario(params: Params, scenario: str, path: Path) -> None:
 def run(main: Callable[[], None]) -> None:
     """Run a stage's ``main`` (in its DVC stage's MLflow run); input errors become one
     line on stderr and exit code 2."""
+    torch = sys.modules.get("torch")  # imported before advcomm set OMP_NUM_THREADS
+    if torch is not None:
+        torch.set_num_threads(int(os.environ["OMP_NUM_THREADS"]))
     try:
         with dvc_stage_run():
             main()
