@@ -1,5 +1,6 @@
-"""Message logs: constructor checks, exact round trips, every corruption a clear error,
-byte-identical files for identical logs, and the thesis-size file budget."""
+"""Message logs: constructor checks, exact round trips (landmarks included), every
+corruption or old version a clear error, byte-identical files for identical logs, and the
+thesis-size file budget."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ import numpy as np
 import pytest
 
 from advcomm.messages import MARKER, MessageLog, MessageLogError, read_log, write_log
-from advcomm.messages.log_file import ENTRIES
+from advcomm.messages.log_file import ENTRIES, LANDMARK_ENTRY
 
 COMMS_RANGE = 0.35
 ROLES = ("cooperative", "cooperative", "cooperative", "malicious")
@@ -46,10 +47,28 @@ def make_arrays(episodes=3, steps=5, agents=4, message_dim=3, seed=0) -> dict[st
     }
 
 
-def make_log(roles=ROLES, metadata=None, **overrides) -> MessageLog:
+def make_landmarks(episodes=3, steps=5, seed=0, **counts) -> dict[str, np.ndarray]:
+    """Landmarks as a scenario records them: still targets, projectiles that move."""
+    rng = np.random.default_rng(seed)
+    counts = counts or {"vip_target": 2, "projectile": 3}
+    out = {}
+    for kind, n in counts.items():
+        start = rng.uniform(-1, 1, (episodes, 1, n, 2))
+        step = 0.0 if kind.endswith("target") else 0.02
+        walk = np.cumsum(rng.normal(0.0, step, (episodes, steps, n, 2)), axis=1)
+        out[kind] = (start + walk).astype(np.float32)
+    return out
+
+
+def make_log(roles=ROLES, metadata=None, landmarks=None, **overrides) -> MessageLog:
     arrays = make_arrays(agents=len(roles))
     arrays.update(overrides)
-    return MessageLog(roles=roles, metadata=METADATA if metadata is None else metadata, **arrays)
+    return MessageLog(
+        roles=roles,
+        metadata=METADATA if metadata is None else metadata,
+        landmarks=make_landmarks() if landmarks is None else landmarks,
+        **arrays,
+    )
 
 
 def filtered_log() -> MessageLog:
@@ -58,7 +77,9 @@ def filtered_log() -> MessageLog:
     filtered = np.zeros(arrays["adjacency"].shape[:-1], dtype=bool)
     filtered[:, ::2, 3] = True
     arrays["adjacency"] = arrays["adjacency"] & ~filtered[..., None, :]
-    return MessageLog(roles=ROLES, metadata=METADATA, filtered=filtered, **arrays)
+    return MessageLog(
+        roles=ROLES, metadata=METADATA, filtered=filtered, landmarks=make_landmarks(), **arrays
+    )
 
 
 def rewrite_npz(source: Path, target: Path, drop=(), **replace) -> None:
@@ -92,6 +113,13 @@ def test_properties_roles_and_default_filter():
     assert log.filtered.dtype == np.bool_
     assert log.filtered.shape == (3, 5, 4)
     assert not log.filtered.any()
+    assert list(log.landmarks) == ["projectile", "vip_target"]  # sorted by kind
+    assert log.landmarks["projectile"].shape == (3, 5, 3, 2)
+
+
+def test_landmarks_default_to_none_recorded():
+    log = MessageLog(roles=ROLES, metadata=METADATA, **make_arrays())
+    assert dict(log.landmarks) == {}
 
 
 def test_roles_accept_a_list_or_array_and_are_stored_as_a_tuple():
@@ -105,6 +133,13 @@ def test_arrays_are_read_only_views_and_the_callers_stay_writable():
     with pytest.raises(ValueError, match="read-only"):
         log.messages[0, 0, 0, 0] = 1.0
     arrays["messages"][0, 0, 0, 0] = 1.0  # the caller's array is not frozen
+    landmarks = make_landmarks()
+    log = make_log(landmarks=landmarks)
+    with pytest.raises(ValueError, match="read-only"):
+        log.landmarks["projectile"][0, 0, 0, 0] = 1.0
+    with pytest.raises(TypeError):
+        log.landmarks["wall"] = landmarks["projectile"]  # type: ignore[index]
+    landmarks["projectile"][0, 0, 0, 0] = 1.0
 
 
 def test_metadata_is_kept_as_its_json_round_trip():
@@ -119,6 +154,9 @@ def test_equality_compares_every_field():
     assert make_log() != make_log(metadata={**METADATA, "seed": 8})
     other = make_arrays(seed=1)
     assert make_log() != make_log(messages=other["messages"])
+    assert make_log() != make_log(landmarks=make_landmarks(seed=1))
+    assert make_log() != make_log(landmarks=make_landmarks(projectile=3))
+    assert make_log() != make_log(landmarks={})
 
 
 @pytest.mark.parametrize(
@@ -168,6 +206,37 @@ def test_wrong_dtype_names_field_and_both_dtypes(field, dtype):
     with raises_log_error(f"{field}: expected dtype") as err:
         make_log(**{field: value})
     assert np.dtype(dtype).name in one_line(err)
+
+
+@pytest.mark.parametrize(
+    ("landmarks", "match"),
+    [
+        ([np.zeros((3, 5, 1, 2), np.float32)], r"landmarks: expected a mapping kind -> array"),
+        ({"": np.zeros((3, 5, 1, 2), np.float32)}, r"landmarks: kind '' must be a non-empty"),
+        ({"a/b": np.zeros((3, 5, 1, 2), np.float32)}, r"landmarks: kind 'a/b' must be"),
+        ({3: np.zeros((3, 5, 1, 2), np.float32)}, r"landmarks: kind 3 must be"),
+        ({"target": [[0.0, 0.0]]}, r"landmarks\['target'\]: expected a numpy array"),
+        (
+            {"target": np.zeros((3, 5, 2), np.float32)},
+            r"landmarks\['target'\]: expected shape \[episodes, steps, n, 2\] = "
+            r"\(3, 5, n, 2\), got \(3, 5, 2\)",
+        ),
+        ({"target": np.zeros((3, 4, 1, 2), np.float32)}, r"got \(3, 4, 1, 2\)"),
+        ({"target": np.zeros((3, 5, 1, 3), np.float32)}, r"got \(3, 5, 1, 3\)"),
+        (
+            {"target": np.zeros((3, 5, 1, 2))},
+            r"landmarks\['target'\]: expected dtype float32, got float64",
+        ),
+        (
+            {"target": np.full((3, 5, 1, 2), np.inf, np.float32)},
+            r"landmarks\['target'\]: 30 non-finite values \(first at index \(0, 0, 0, 0\)\)",
+        ),
+    ],
+)
+def test_bad_landmarks_are_refused(landmarks, match):
+    with raises_log_error(match) as err:
+        make_log(landmarks=landmarks)
+    one_line(err)
 
 
 def test_non_arrays_are_refused():
@@ -245,12 +314,28 @@ def test_round_trip_is_exact(tmp_path, build):
     assert [p.name for p in path.parent.iterdir()] == ["malicious.npz"]  # no temp file left
 
 
+def test_landmarks_round_trip_whatever_their_kinds(tmp_path):
+    path = tmp_path / "log.npz"
+    for landmarks in ({}, make_landmarks(target=10), make_landmarks(wall=1, projectile=0)):
+        log = make_log(landmarks=landmarks)
+        write_log(path, log)
+        back = read_log(path)
+        assert back == log
+        assert list(back.landmarks) == sorted(landmarks)
+        for kind, positions in landmarks.items():
+            np.testing.assert_array_equal(back.landmarks[kind], positions)
+            assert back.landmarks[kind].dtype == np.float32
+
+
 def test_file_is_a_plain_npz_with_a_marker_and_json_metadata(tmp_path):
     path = tmp_path / "log.npz"
-    write_log(path, make_log())
+    log = make_log()
+    write_log(path, log)
     with np.load(path, allow_pickle=False) as archive:
-        assert archive.files == list(ENTRIES)
-        assert str(archive["format"]) == MARKER == "advcomm-message-log/1"
+        kinds = [f"{LANDMARK_ENTRY}projectile", f"{LANDMARK_ENTRY}vip_target"]
+        assert archive.files == [*ENTRIES, *kinds]
+        np.testing.assert_array_equal(archive["landmarks/projectile"], log.landmarks["projectile"])
+        assert str(archive["format"]) == MARKER == "advcomm-message-log/2"
         assert archive["roles"].dtype.kind == "U"
         assert '"agent_type":"malicious"' in str(archive["metadata"])
     with zipfile.ZipFile(path) as archive:
@@ -282,7 +367,11 @@ def test_identical_logs_give_byte_identical_files(tmp_path, monkeypatch):
     monkeypatch.setattr(time, "time", lambda: 1.9e9)
     reordered = dict(reversed(list(METADATA.items())))
     arrays = {k: v.copy() for k, v in make_arrays().items()}
-    write_log(second, MessageLog(roles=list(ROLES), metadata=reordered, **arrays))
+    landmarks = dict(reversed(list(make_landmarks().items())))
+    write_log(
+        second,
+        MessageLog(roles=list(ROLES), metadata=reordered, landmarks=landmarks, **arrays),
+    )
     assert first.read_bytes() == second.read_bytes()
 
     write_log(second, make_log(metadata={**METADATA, "seed": 8}))
@@ -347,6 +436,18 @@ def test_wrong_shape_in_file(tmp_path):
         read_log(path)
 
 
+def test_bad_landmark_entries_in_file(tmp_path):
+    path = tmp_path / "log.npz"
+    log = make_log()
+    write_log(path, log)
+    rewrite_npz(path, path, **{"landmarks/projectile": log.landmarks["projectile"][..., :1]})
+    with raises_log_error(r"log.npz: landmarks\['projectile'\]: expected shape .* got"):
+        read_log(path)
+    rewrite_npz(path, path, **{"landmarks/": log.landmarks["projectile"]})
+    with raises_log_error(r"log.npz: landmarks: kind '' must be a non-empty word"):
+        read_log(path)
+
+
 def test_wrong_dtype_in_file(tmp_path):
     path = tmp_path / "log.npz"
     log = make_log()
@@ -359,7 +460,12 @@ def test_wrong_dtype_in_file(tmp_path):
 @pytest.mark.parametrize(
     ("marker", "match"),
     [
-        ("advcomm-message-log/2", r"message log format 'advcomm-message-log/2' is not supported"),
+        (
+            "advcomm-message-log/1",
+            r"message log format 'advcomm-message-log/1' is not supported \(this reader reads "
+            r"'advcomm-message-log/2'; regenerate the log with dvc repro\)$",
+        ),
+        ("advcomm-message-log/3", r"message log format 'advcomm-message-log/3' is not supported"),
         ("advcomm-policy/1", r"not an advcomm message log \(format marker 'advcomm-policy/1'"),
         (np.int64(1), r"not an advcomm message log \(format marker dtype int64"),
     ],
@@ -368,8 +474,9 @@ def test_wrong_format_marker(tmp_path, marker, match):
     path = tmp_path / "log.npz"
     write_log(path, make_log())
     rewrite_npz(path, path, format=np.array(marker))
-    with raises_log_error(f"log.npz: {match}"):
+    with raises_log_error(f"log.npz: {match}") as err:
         read_log(path)
+    assert str(path) in one_line(err)
 
 
 def test_no_format_marker(tmp_path):
@@ -424,11 +531,13 @@ def test_foreign_files(tmp_path, content, match):
 
 
 def test_thesis_size_log_stays_under_100_mb(tmp_path):
-    """100 episodes x 200 steps x 6 agents x 32 dims of smooth random walks: ~16 MB."""
+    """100 episodes x 200 steps x 6 agents x 32 dims of smooth random walks, and both
+    scenarios' landmarks (10 still targets, 4 VIP targets, 5 moving projectiles): ~17 MB."""
     arrays = make_arrays(episodes=100, steps=200, agents=6, message_dim=32, seed=3)
     assert arrays["adjacency"].mean() < 0.5  # sparse, as with a short comms range
     roles = ("cooperative",) * 5 + ("malicious",)
-    log = MessageLog(roles=roles, metadata=METADATA, **arrays)
+    landmarks = make_landmarks(100, 200, seed=3, target=10, vip_target=4, projectile=5)
+    log = MessageLog(roles=roles, metadata=METADATA, landmarks=landmarks, **arrays)
     path = tmp_path / "thesis.npz"
     write_log(path, log)
     size = path.stat().st_size

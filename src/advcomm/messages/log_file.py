@@ -5,7 +5,8 @@ The file is a zip of ``.npy`` entries, as ``np.savez_compressed`` writes, so
 timestamp, so identical logs give byte-identical files (``np.savez_compressed`` stamps
 each entry with the current time), and atomically (temp file, then rename), so a kill
 never leaves half a log. Nothing is pickled: roles are a fixed-width unicode array and the
-metadata a JSON string.
+metadata a JSON string. Each landmark kind is one more entry, ``landmarks/<kind>``, so a
+new scenario's landmarks need no new format.
 """
 
 from __future__ import annotations
@@ -20,11 +21,13 @@ import numpy as np
 from advcomm.messages.schema import ARRAY_FIELDS, MessageLog, MessageLogError, metadata_json
 
 FORMAT = "advcomm-message-log"
-VERSION = 1
+VERSION = 2  # 2: landmark positions per step (version 1 logs cannot draw the task)
 MARKER = f"{FORMAT}/{VERSION}"
 
 # Entries in file order: the marker first, so a foreign zip is rejected before anything else.
+# The landmark entries, one per kind and sorted by kind, follow them.
 ENTRIES = ("format", "metadata", "roles", *(name for name, _, _ in ARRAY_FIELDS))
+LANDMARK_ENTRY = "landmarks/"
 
 # Zip's earliest representable time: a constant, so the bytes depend on the log alone.
 _ZIP_DATE_TIME = (1980, 1, 1, 0, 0, 0)
@@ -42,19 +45,21 @@ def write_log(path: str | os.PathLike, log: MessageLog) -> None:
     }
     for name, _, _ in ARRAY_FIELDS:
         entries[name] = getattr(log, name)
+    for kind, positions in log.landmarks.items():
+        entries[LANDMARK_ENTRY + kind] = positions
 
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")
     try:
         with open(tmp, "wb") as fh:
             with zipfile.ZipFile(fh, "w", compression=zipfile.ZIP_DEFLATED) as archive:
-                for name in ENTRIES:
+                for name, value in entries.items():
                     info = zipfile.ZipInfo(f"{name}.npy", date_time=_ZIP_DATE_TIME)
                     info.compress_type = zipfile.ZIP_DEFLATED  # zlib default level
                     info.external_attr = 0o644 << 16
                     # force_zip64: the size is unknown while streaming (as numpy does).
                     with archive.open(info, "w", force_zip64=True) as entry:
-                        array = np.asarray(entries[name], order="C")  # one layout: same bytes
+                        array = np.asarray(value, order="C")  # one layout: same bytes
                         np.lib.format.write_array(entry, array, allow_pickle=False)
             fh.flush()
             os.fsync(fh.fileno())
@@ -97,8 +102,15 @@ def read_log(path: str | os.PathLike) -> MessageLog:
             f"{path}: field 'roles' must be a 1-d unicode array [agents], got {_array_text(roles)}"
         )
     arrays = {name: entries[name] for name, _, _ in ARRAY_FIELDS}
+    landmarks = {
+        name.removeprefix(LANDMARK_ENTRY): value
+        for name, value in entries.items()
+        if name.startswith(LANDMARK_ENTRY)
+    }
     try:
-        return MessageLog(roles=tuple(str(r) for r in roles), metadata=metadata, **arrays)
+        return MessageLog(
+            roles=tuple(str(r) for r in roles), metadata=metadata, landmarks=landmarks, **arrays
+        )
     except MessageLogError as err:
         raise MessageLogError(f"{path}: {err}") from None
 
@@ -113,7 +125,7 @@ def _read_entries(path: Path, archive: np.lib.npyio.NpzFile) -> dict[str, np.nda
         if text is not None and text.startswith(FORMAT + "/"):
             raise MessageLogError(
                 f"{path}: message log format {text!r} is not supported "
-                f"(this reader reads {MARKER!r})"
+                f"(this reader reads {MARKER!r}; regenerate the log with dvc repro)"
             )
         shown = repr(text) if text is not None else _array_text(marker)
         raise MessageLogError(
@@ -122,12 +134,13 @@ def _read_entries(path: Path, archive: np.lib.npyio.NpzFile) -> dict[str, np.nda
     missing = [name for name in ENTRIES if name not in names]
     if missing:
         raise MessageLogError(f"{path}: missing field(s) {', '.join(missing)}")
-    unexpected = sorted(names.difference(ENTRIES))
+    landmarks = sorted(name for name in names if name.startswith(LANDMARK_ENTRY))
+    unexpected = sorted(names.difference(ENTRIES).difference(landmarks))
     if unexpected:
         raise MessageLogError(
             f"{path}: unexpected field(s) {', '.join(unexpected)} for format {MARKER!r}"
         )
-    return {name: _read_entry(path, archive, name) for name in ENTRIES}
+    return {name: _read_entry(path, archive, name) for name in (*ENTRIES, *landmarks)}
 
 
 def _read_entry(path: Path, archive: np.lib.npyio.NpzFile, name: str) -> np.ndarray:

@@ -9,8 +9,10 @@ describes the fields; :mod:`advcomm.messages.log_file` stores them.
 from __future__ import annotations
 
 import json
-from collections.abc import Sequence
+import re
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -36,6 +38,8 @@ ARRAY_FIELDS: tuple[tuple[str, np.dtype, tuple[str, ...]], ...] = (
     ("filtered", np.dtype(np.bool_), ("agents",)),
 )
 _FINITE_FIELDS = ("messages", "positions", "task_rewards", "train_rewards")
+# A landmark kind names a file entry ("landmarks/<kind>"), so it stays one plain word.
+_LANDMARK_KIND = re.compile(r"[A-Za-z0-9_]+")
 
 
 class MessageLogError(InputFileError):
@@ -65,6 +69,9 @@ class MessageLog:
       ``None`` means no filter ran (all False). A suppressed sender has no outgoing edge.
     - ``metadata``: JSON-serialisable dict with at least ``scenario``, ``policy``,
       ``seed``, ``params_hash`` and ``agent_type``.
+    - ``landmarks``: kind (``"target"``, ``"projectile"``, ...) -> float32
+      ``[E, S, n, 2]`` positions of that kind's landmarks, so the task can be drawn;
+      ``None`` means none were recorded (empty). Kept read-only, sorted by kind.
 
     Arrays must already have the listed dtypes (nothing is cast silently), and the float
     arrays must be finite. The log keeps read-only views of them; ``metadata`` is stored
@@ -79,6 +86,7 @@ class MessageLog:
     train_rewards: np.ndarray
     metadata: dict[str, Any]
     filtered: np.ndarray | None = field(default=None)
+    landmarks: Mapping[str, np.ndarray] | None = field(default=None)
 
     def __post_init__(self) -> None:
         roles = _check_roles(self.roles)
@@ -133,13 +141,8 @@ class MessageLog:
             object.__setattr__(self, name, view)
 
         for name in _FINITE_FIELDS:
-            value = getattr(self, name)
-            if not np.isfinite(value).all():
-                bad = np.argwhere(~np.isfinite(value))[0]
-                raise MessageLogError(
-                    f"{name}: {np.count_nonzero(~np.isfinite(value))} non-finite values "
-                    f"(first at index {tuple(int(i) for i in bad)})"
-                )
+            _check_finite(name, getattr(self, name))
+        object.__setattr__(self, "landmarks", _check_landmarks(self.landmarks, n_episodes, n_steps))
         diagonal = np.diagonal(self.adjacency, axis1=-2, axis2=-1)
         if diagonal.any():
             e, s, a = (int(i) for i in np.argwhere(diagonal)[0])
@@ -182,13 +185,64 @@ class MessageLog:
         for f in fields(self):
             mine, theirs = getattr(self, f.name), getattr(other, f.name)
             if isinstance(mine, np.ndarray):
-                if mine.dtype != theirs.dtype or not np.array_equal(mine, theirs):
+                if not _same_array(mine, theirs):
+                    return False
+            elif f.name == "landmarks":
+                if mine.keys() != theirs.keys():
+                    return False
+                if not all(_same_array(mine[kind], theirs[kind]) for kind in mine):
                     return False
             elif mine != theirs:
                 return False
         return True
 
     __hash__ = None  # type: ignore[assignment]  # mutable-looking arrays: not hashable
+
+
+def _same_array(mine: np.ndarray, theirs: np.ndarray) -> bool:
+    return mine.dtype == theirs.dtype and np.array_equal(mine, theirs)
+
+
+def _check_finite(name: str, value: np.ndarray) -> None:
+    if not np.isfinite(value).all():
+        bad = np.argwhere(~np.isfinite(value))[0]
+        raise MessageLogError(
+            f"{name}: {np.count_nonzero(~np.isfinite(value))} non-finite values "
+            f"(first at index {tuple(int(i) for i in bad)})"
+        )
+
+
+def _check_landmarks(landmarks: object, n_episodes: int, n_steps: int) -> Mapping[str, np.ndarray]:
+    """Read-only {kind: [E, S, n, 2] float32 view}, sorted by kind (one order, one file)."""
+    if landmarks is None:
+        return MappingProxyType({})
+    if not isinstance(landmarks, Mapping):
+        raise MessageLogError(
+            "landmarks: expected a mapping kind -> array [episodes, steps, n, 2], "
+            f"got {type(landmarks).__name__}"
+        )
+    for kind in landmarks:
+        if not isinstance(kind, str) or not _LANDMARK_KIND.fullmatch(kind):
+            raise MessageLogError(
+                f"landmarks: kind {kind!r} must be a non-empty word (letters, digits, _)"
+            )
+    checked = {}
+    for kind in sorted(landmarks):
+        value, name = landmarks[kind], f"landmarks[{kind!r}]"
+        expected = f"[episodes, steps, n, 2] = ({n_episodes}, {n_steps}, n, 2)"
+        if not isinstance(value, np.ndarray):
+            raise MessageLogError(
+                f"{name}: expected a numpy array {expected} of float32, got {type(value).__name__}"
+            )
+        if value.ndim != 4 or value.shape[:2] != (n_episodes, n_steps) or value.shape[3] != 2:
+            raise MessageLogError(f"{name}: expected shape {expected}, got {value.shape}")
+        if value.dtype != np.float32:
+            raise MessageLogError(f"{name}: expected dtype float32, got {value.dtype}")
+        _check_finite(name, value)
+        view = value.view()
+        view.flags.writeable = False
+        checked[kind] = view
+    return MappingProxyType(checked)
 
 
 def _describe(value: object) -> str:

@@ -3,18 +3,22 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
-import numpy as np
 import torch
+from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
-from torchrl.envs import Compose, EnvBase, ExplorationType, TransformedEnv, set_exploration_type
+from torchrl.envs import Compose, ExplorationType, TransformedEnv, set_exploration_type
 from tqdm import trange
 
 from advcomm import keys
 from advcomm.comms.graph import comms_adjacency
+from advcomm.scenarios.base import CommsScenario
 from advcomm.training.task import AdvcommTask
+
+# Root key of the landmark positions recorded at each step, {kind: [batch, n, 2]}.
+LANDMARKS = "landmarks"
 
 
 def make_env(
@@ -43,24 +47,39 @@ def make_env(
     return TransformedEnv(base, Compose(*task.get_env_transforms(base)))
 
 
+def _recording_landmarks(
+    actor: TensorDictModuleBase, scenario: CommsScenario
+) -> Callable[[TensorDictBase], TensorDictBase]:
+    """``actor``, first writing the landmark positions the step's action sees into the
+    step's tensordict: the environment's output carries agents' positions only."""
+
+    def policy(td: TensorDictBase) -> TensorDictBase:
+        for kind, positions in scenario.landmark_positions().items():
+            td.set((LANDMARKS, kind), positions)
+        return actor(td)
+
+    return policy
+
+
 def record_rollouts(
-    env: EnvBase,
+    env: TransformedEnv,
     actor: TensorDictModuleBase,
     episodes: int,
     max_steps: int,
     comms_range: float,
-) -> dict[str, np.ndarray]:
+) -> dict[str, Any]:
     """Arrays of a message log for ``episodes`` full episodes (deterministic actions).
 
-    Step t holds the message sent at t (from the observation at t), the positions, who
-    the filter silenced and the delivered communication graph at t, and the rewards the
-    step's action earned.
+    Step t holds the message sent at t (from the observation at t), the positions of
+    agents and landmarks, who the filter silenced and the delivered communication graph
+    at t, and the rewards the step's action earned. ``landmarks`` is {kind: array}.
     """
     num_envs = env.batch_size[0]
-    parts = []
+    policy = _recording_landmarks(actor, env.base_env._env.scenario)
+    parts, landmark_parts = [], []
     with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
         for _ in trange(math.ceil(episodes / num_envs), desc="rollouts", unit="batch"):
-            td = env.rollout(max_steps, actor, auto_reset=True, break_when_any_done=False)
+            td = env.rollout(max_steps, policy, auto_reset=True, break_when_any_done=False)
             parts.append(
                 {
                     "messages": td.get(keys.MESSAGE),
@@ -70,10 +89,15 @@ def record_rollouts(
                     "filtered": td.get(keys.FILTERED, None),
                 }
             )
+            landmark_parts.append(td.get(LANDMARKS, None))
     if parts[0]["filtered"] is None:  # no filter: nobody was ever silenced
         for part in parts:
             part["filtered"] = torch.zeros_like(part["task_rewards"], dtype=torch.bool)
     arrays = {name: torch.cat([p[name] for p in parts])[:episodes] for name in parts[0]}
     # who actually heard whom: silenced senders reach nobody
     arrays["adjacency"] = comms_adjacency(arrays["positions"], comms_range, ~arrays["filtered"])
-    return {name: value.cpu().numpy() for name, value in arrays.items()}
+    landmarks = {}
+    if landmark_parts[0] is not None:  # None: a scenario without landmarks
+        stacked = torch.cat(landmark_parts)[:episodes]
+        landmarks = {kind: value.cpu().numpy() for kind, value in stacked.items()}
+    return {name: value.cpu().numpy() for name, value in arrays.items()} | {"landmarks": landmarks}

@@ -80,6 +80,8 @@ def message_log(
             "seed": params.seed,
             "params_hash": params.digest(),
             "comms_range": config.comms_range,
+            # everything the scenario ran with: sizes and ranges for drawing its landmarks
+            "scenario_config": config.model_dump(),
             "detector": None if detector is None else str(detector),
         },
     )

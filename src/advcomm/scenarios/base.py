@@ -9,6 +9,7 @@ class turns those into the VMAS hooks, so the two scenarios share no copied code
 from __future__ import annotations
 
 import abc
+import re
 from typing import ClassVar, NamedTuple
 
 import torch
@@ -167,6 +168,14 @@ class CommsScenario(BaseScenario, abc.ABC):
     def agent_positions(self) -> Tensor:
         """Positions of all agents, [batch, n_agents, 2]."""
         return torch.stack([agent.state.pos for agent in self.world.agents], dim=1)
+
+    def landmark_positions(self) -> dict[str, Tensor]:
+        """Landmark positions by kind (name less its ``_<i>`` suffix), {kind: [batch, n, 2]}
+        copies in world order, so message logs record any scenario's task unchanged."""
+        kinds: dict[str, list[Tensor]] = {}
+        for landmark in self.world.landmarks:
+            kinds.setdefault(re.sub(r"_\d+$", "", landmark.name), []).append(landmark.state.pos)
+        return {kind: torch.stack(pos, dim=1) for kind, pos in kinds.items()}
 
     def bounds(self) -> tuple[float, float]:
         return (-self.config.world_semidim, self.config.world_semidim)
