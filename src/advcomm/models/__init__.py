@@ -1,1 +1,1 @@
-"""The role-aware message-passing policy."""
+"""The role-aware message-passing policy and its critic, one sub-network per role."""

@@ -32,6 +32,14 @@ ADVERSARY = "adversary"
 ACTIVATIONS: dict[str, type[nn.Module]] = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU}
 
 
+def trains(role: str, mode: Mode) -> bool:
+    """Whether ``mode`` trains ``role``: cooperative trains every non-adversary role,
+    adversarial only the adversary, detection nothing (the critic follows the same rule)."""
+    return (mode == "cooperative" and role != ADVERSARY) or (
+        mode == "adversarial" and role == ADVERSARY
+    )
+
+
 class RoleNetwork(nn.Module):
     """One role's encoder (observation -> message) and head (obs + inbox -> action)."""
 
@@ -142,13 +150,9 @@ class RolePolicy(Model):
 
     # ---- training modes -------------------------------------------------------------
     def set_mode(self, mode: Mode) -> None:
-        """Freeze what the mode does not train: cooperative trains every non-adversary
-        role, adversarial trains only the adversary, detection trains nothing."""
+        """Freeze every role that ``mode`` does not train (see :func:`trains`)."""
         for role, net in self.role_nets.items():
-            trainable = (mode == "cooperative" and role != ADVERSARY) or (
-                mode == "adversarial" and role == ADVERSARY
-            )
-            net.requires_grad_(trainable)
+            net.requires_grad_(trains(role, mode))
         self.mode = mode
 
     # ---- weights by role ------------------------------------------------------------

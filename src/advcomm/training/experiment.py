@@ -1,4 +1,5 @@
-"""Params -> a BenchMARL IPPO experiment with the role policy, resumable from checkpoints."""
+"""Params -> a BenchMARL IPPO experiment with the role policy and the per-role critic,
+resumable from checkpoints."""
 
 from __future__ import annotations
 
@@ -12,14 +13,14 @@ from typing import Any
 import torch
 from benchmarl.algorithms import IppoConfig
 from benchmarl.experiment import Experiment, ExperimentConfig
-from benchmarl.models import MlpConfig
 from benchmarl.models.common import ModelConfig
-from torch import nn
 
-from advcomm.models.role_policy import ACTIVATIONS, Mode, RolePolicy, RolePolicyConfig
+from advcomm.models.role_critic import RoleCriticConfig
+from advcomm.models.role_policy import Mode, RolePolicy, RolePolicyConfig
 from advcomm.params import ModelParams, TrainingParams
 from advcomm.training.curves import CurveCallback, truncate_curve
 from advcomm.training.task import AdvcommTask, scenario_roles
+from advcomm.training.warmup import CriticWarmup
 
 
 @dataclass(frozen=True)
@@ -131,6 +132,14 @@ def actor_config(setup: TrainingSetup) -> RolePolicyConfig:
     )
 
 
+def critic_config(setup: TrainingSetup) -> RoleCriticConfig:
+    """The policy's roles, sizes and mode, so each role's value is fitted to its own reward."""
+    m = setup.model
+    return RoleCriticConfig(
+        roles=setup.roles, num_cells=list(m.num_cells), activation=m.activation, mode=setup.mode
+    )
+
+
 def build_experiment(
     setup: TrainingSetup,
     callbacks: list,
@@ -138,17 +147,11 @@ def build_experiment(
     actor: ModelConfig | None = None,
 ) -> Experiment:
     """IPPO on the setup's task; ``actor`` replaces the role policy (benchmarks do)."""
-    m = setup.model
-    critic = MlpConfig(
-        num_cells=list(m.num_cells),
-        activation_class=ACTIVATIONS[m.activation],
-        layer_class=nn.Linear,
-    )
     return Experiment(
         task=make_task(setup),
         algorithm_config=ippo_config(),
         model_config=actor or actor_config(setup),
-        critic_model_config=critic,
+        critic_model_config=critic_config(setup),
         seed=setup.seed,
         config=experiment_config(setup, restore_file),
         callbacks=callbacks,
@@ -189,11 +192,14 @@ def train(
     """Train (or resume from the last checkpoint) and return the trained policy model.
 
     ``init_roles`` seeds a fresh run (the cooperative weights for adversary training);
-    a resumed run takes every weight from its checkpoint instead.
+    such a run's critic is fresh, so it is warmed up before the first actor update. A
+    resumed run takes every weight, the critic's included, from its checkpoint instead.
     """
     checkpoint = latest_checkpoint(setup.run_dir)
-    callback = CurveCallback(curve_path, setup.roles, on_row)
-    experiment = build_experiment(setup, [callback], restore_file=checkpoint)
+    callbacks: list = [CurveCallback(curve_path, setup.roles, on_row)]
+    if checkpoint is None and init_roles is not None:
+        callbacks.append(CriticWarmup())
+    experiment = build_experiment(setup, callbacks, restore_file=checkpoint)
     model = policy_model(experiment)
     if checkpoint is not None:
         truncate_curve(curve_path, experiment.n_iters_performed)

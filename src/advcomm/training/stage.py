@@ -64,6 +64,8 @@ def training_stage(
         "model": params.model.model_dump(),
         "training": params.training.model_dump(),
         "agent_params": dict(params.agents.params_of(agent_type)),
+        # in the checkpoint hash: a checkpoint of the earlier shared MLP critic cannot load
+        "critic": "per_role",
     }
     if message_filter is not None:
         logged["message_filter"] = dict(message_filter)

@@ -1,0 +1,190 @@
+"""The per-role critic in adversary training (BenchMARL IPPO, tiny Discovery runs).
+
+The adversary is paid a constant reward, so its discounted return is known and far from
+the team's (an untrained team covers almost no targets): its critic must regress towards
+that return, while no team weight, actor or critic, changes. The value warm-up fits the
+adversary's critic before the first actor update without touching any actor weight.
+"""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import pytest
+import torch
+import yaml
+from benchmarl.experiment import Experiment
+from benchmarl.experiment.callback import Callback
+from tensordict import TensorDictBase
+from torch import Tensor
+
+from advcomm import keys
+from advcomm.agents import AgentType, registry
+from advcomm.models.role_critic import RoleCritic
+from advcomm.models.role_policy import ADVERSARY
+from advcomm.params import parse_params
+from advcomm.profiles import merge
+from advcomm.training.experiment import TrainingSetup, build_experiment, policy_model
+from advcomm.training.warmup import CriticWarmup
+
+ROOT = Path(__file__).resolve().parents[2]
+PAY = 1.0  # the adversary's reward at every step
+ADV = 3  # its agent index: 3 cooperative agents, then the adversary
+GAMMA = 0.99
+
+
+class ConstantPay(AgentType):
+    """The adversary is paid ``PAY`` every step, whatever happens."""
+
+    def adversary_reward(self, task_reward: Tensor, adversaries: Tensor, cooperative: Tensor):
+        return torch.full_like(task_reward.index_select(-2, adversaries), PAY)
+
+
+def critic_of(experiment: Experiment) -> RoleCritic:
+    return experiment.losses[keys.GROUP].critic_network
+
+
+class Probe(Callback):
+    """Keeps each batch with the critic and actor as they were when it was collected,
+    and the minibatches PPO trained on (module level: BenchMARL pickles callbacks)."""
+
+    def __init__(self):
+        super().__init__()
+        self.batches: list[TensorDictBase] = []
+        self.critics: list[RoleCritic] = []
+        self.actors: list[dict] = []
+        self.minibatches: list[TensorDictBase] = []
+
+    def on_batch_collected(self, batch: TensorDictBase) -> None:
+        self.batches.append(batch.clone())
+        self.critics.append(copy.deepcopy(critic_of(self.experiment)))
+        self.actors.append(policy_model(self.experiment).role_state_dicts())
+
+    def on_train_step(self, batch: TensorDictBase, group: str) -> None:
+        self.minibatches.append(batch.clone())
+
+    def __getstate__(self):
+        kept = ("batches", "critics", "actors", "minibatches")
+        return {**self.__dict__, "experiment": None, **{key: [] for key in kept}}
+
+
+@pytest.fixture
+def constant_pay(monkeypatch):
+    monkeypatch.setitem(registry.AGENT_TYPES, "constant_pay", ConstantPay)
+
+
+def setup(tmp_path: Path, iterations: int) -> TrainingSetup:
+    raw = merge(
+        yaml.safe_load((ROOT / "params.yaml").read_text()),
+        yaml.safe_load((ROOT / "profiles" / "smoke.yaml").read_text()),
+    )
+    raw["training"].update(gamma=GAMMA, lr=0.01, n_minibatch_iters=8, minibatch_size=16)
+    params = parse_params(raw)
+    return TrainingSetup(
+        scenario="discovery",
+        scenario_kwargs=params.scenario_config(
+            "discovery", n_agents=3, n_adversaries=1, n_targets=3
+        ).model_dump(),
+        num_envs=4,
+        max_steps=12,
+        agent_type="constant_pay",
+        iterations=iterations,
+        mode="adversarial",
+        model=params.model,
+        training=params.training,
+        run_dir=tmp_path / "run",
+    )
+
+
+def discounted_returns(batch: TensorDictBase) -> Tensor:
+    """Each agent's discounted return from every step to the episode's end,
+    [envs, steps, agents]; a batch holds exactly one episode per env."""
+    reward = batch.get(("next", *keys.REWARD)).squeeze(-1)
+    returns = torch.zeros_like(reward)
+    ahead = torch.zeros_like(reward[:, 0])
+    for t in reversed(range(reward.shape[1])):
+        ahead = reward[:, t] + GAMMA * ahead
+        returns[:, t] = ahead
+    return returns
+
+
+@torch.no_grad()
+def values(critic: RoleCritic, batch: TensorDictBase) -> Tensor:
+    return critic(batch.select(*critic.in_keys).clone()).get(critic.out_key).squeeze(-1)
+
+
+def value_error(critic: RoleCritic, batch: TensorDictBase) -> float:
+    """Mean squared gap between the adversary's value and its discounted return.
+
+    The critic does not see the step, so the gap cannot drop below the return's variance
+    over an episode's steps: about a fifth of the gap of a fresh critic (value ~0) here.
+    """
+    gap = values(critic, batch)[..., ADV] - discounted_returns(batch)[..., ADV]
+    return float(gap.pow(2).mean())
+
+
+def assert_same(a: dict, b: dict) -> None:
+    assert a.keys() == b.keys()
+    for name in a:
+        assert torch.equal(a[name], b[name]), name
+
+
+def team_critic_states(critic: RoleCritic) -> dict:
+    return {
+        f"{role}.{name}": tensor.clone()
+        for role, net in critic.role_nets.items()
+        if role != ADVERSARY
+        for name, tensor in net.state_dict().items()
+    }
+
+
+def test_adversary_critic_learns_its_own_return_and_the_team_stays_frozen(tmp_path, constant_pay):
+    probe = Probe()
+    experiment = build_experiment(setup(tmp_path, iterations=4), [probe])
+    critic = critic_of(experiment)
+    assert list(critic.role_nets) == ["cooperative", ADVERSARY]
+    experiment.run()
+
+    first = probe.batches[0]
+    # the value estimator's reward: the rewritten one for the adversary only
+    for minibatch in probe.minibatches:
+        reward = minibatch.get(("next", *keys.REWARD))
+        assert torch.equal(reward[:, ADV], torch.full_like(reward[:, ADV], PAY))
+        assert torch.equal(reward[:, :ADV], minibatch.get(("next", *keys.TASK_REWARD))[:, :ADV])
+    targets = torch.cat([m.get((keys.GROUP, "value_target")) for m in probe.minibatches])
+    assert targets[:, ADV].mean() > 2 * PAY > targets[:, :ADV].abs().mean()
+
+    # the adversary's value regresses towards its discounted return, not the team's
+    returns = discounted_returns(first)
+    assert returns[..., :ADV].abs().mean() < 0.5 < returns[..., ADV].mean()
+    assert value_error(critic, first) < 0.4 * value_error(probe.critics[0], first)
+    adversary_value = values(critic, first)[..., ADV].mean()
+    assert abs(adversary_value - returns[..., ADV].mean()) < abs(
+        adversary_value - returns[..., :ADV].mean()
+    )
+
+    # no team weight changed: actor and critic bit-identical; the adversary's both moved
+    actor = policy_model(experiment).role_state_dicts()
+    assert_same(actor["cooperative"], probe.actors[0]["cooperative"])
+    assert_same(team_critic_states(critic), team_critic_states(probe.critics[0]))
+    assert any(
+        not torch.equal(v, probe.actors[0][ADVERSARY][k]) for k, v in actor[ADVERSARY].items()
+    )
+    adversary_before = probe.critics[0].role_nets[ADVERSARY].state_dict()
+    moved = critic.role_nets[ADVERSARY].state_dict()
+    assert all(not torch.equal(v, adversary_before[k]) for k, v in moved.items())
+
+
+def test_warmup_fits_the_critic_before_the_first_actor_update(tmp_path, constant_pay):
+    probe = Probe()  # after the warm-up: callbacks run in list order
+    experiment = build_experiment(setup(tmp_path, iterations=1), [CriticWarmup(), probe])
+    fresh_critic = copy.deepcopy(critic_of(experiment))
+    fresh_actor = policy_model(experiment).role_state_dicts()
+    experiment.run()
+
+    batch, warm_critic = probe.batches[0], probe.critics[0]
+    assert value_error(warm_critic, batch) < 0.4 * value_error(fresh_critic, batch)
+    for role, state in fresh_actor.items():  # no actor weight moved during the warm-up
+        assert_same(probe.actors[0][role], state)
+    assert_same(team_critic_states(warm_critic), team_critic_states(fresh_critic))
