@@ -8,7 +8,7 @@ export PATH := $(abspath $(VENV))/bin:$(PATH)
 export MLFLOW_TRACKING_URI ?= sqlite:///mlflow.db
 
 .DEFAULT_GOAL := help
-.PHONY: help install test lint reproduce smoke demo time-thesis mlflow-ui clean
+.PHONY: help install test lint reproduce reproduce-cpu smoke demo time-thesis mlflow-ui clean
 
 help: ## list the targets
 	@grep -hE '^[a-zA-Z0-9_.%-]+:.*## ' $(MAKEFILE_LIST) | \
@@ -33,6 +33,9 @@ test: lint ## lint, then the test suite (unit, integration, smoke end-to-end)
 
 reproduce: $(STAMP) ## rebuild every result with `dvc repro` (params.yaml, thesis profile)
 	$(VENV)/bin/dvc repro
+
+reproduce-cpu: $(STAMP) ## the whole DAG on profiles/cpu.yaml in ./cpu-run (about an hour on 2 CPU cores); results to docs/results/cpu/
+	tools/reproduce_cpu.sh
 
 smoke: $(STAMP) ## the whole DAG on the smoke profile, in a throw-away copy
 	tools/smoke.sh

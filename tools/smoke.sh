@@ -6,5 +6,6 @@ dest="${1:-$(mktemp -d -t advcomm-smoke-XXXX)}"
 "$(dirname "$0")/scratch_copy.sh" "$dest" "${2:-profiles/smoke.yaml}"
 cd "$dest"
 export MLFLOW_TRACKING_URI="sqlite:///$dest/mlflow.db"
+export PYTHONPATH="$dest/src"  # the copy's code, not the editable install's checkout
 dvc repro
 echo "smoke pipeline finished in $dest"
