@@ -309,6 +309,7 @@ stages:
     deps:
       - stages/report.py
       - src/advcomm/report
+      - src/advcomm/evaluation
       - reference/thesis_tables.csv
       - reports/tables/discovery/stats
       - reports/tables/discovery/detection
@@ -321,8 +322,13 @@ stages:
       - data/discovery/adv/self_interested/curve.csv
       - data/discovery/adv/disruptive/curve.csv
       - data/discovery/adv/malicious/curve.csv
+      - data/discovery/adv/omniscient/curve.csv
       - data/vip/coop/curve.csv
       - data/vip/adv/faulty/curve.csv
+      - data/vip/adv/self_interested/curve.csv
+      - data/vip/adv/disruptive/curve.csv
+      - data/vip/adv/malicious/curve.csv
+      - data/vip/adv/omniscient/curve.csv
     params:
       - seed
       - device

@@ -1,5 +1,6 @@
-"""Stage adversary_tables: Tables 6.6/6.7 (Discovery) or 6.12/6.13 (VIP), and the
-multi-adversary detection rates of the thesis rule and the robust rule (H5, H6)."""
+"""Stage adversary_tables: Tables 6.6/6.7 (Discovery) or 6.12/6.13 (VIP), the
+multi-adversary detection rates of the thesis rule and the robust rule (H5, H6), and the
+per-episode returns behind them (``episode_returns.csv``) for the report's verdicts."""
 
 from __future__ import annotations
 
@@ -9,8 +10,10 @@ from pathlib import Path
 
 from advcomm.cli import InputError, run
 from advcomm.evaluation.tables import (
+    MULTI_RUN,
     MULTI_TABLE,
     OMNISCIENT_TABLE,
+    episode_returns_table,
     multi_adversary_rates,
     multi_adversary_table,
     omniscient_table,
@@ -38,14 +41,19 @@ def main() -> None:
     runs = {int(p.stem): read_json(p) for p in sorted(args.multi.glob("*.json"))}
     if not runs:
         raise InputError(f"{args.multi}: no multi-adversary results")
+    results = {("omniscient", 1): omniscient, ("malicious", 1): malicious}
+    results |= {(MULTI_RUN, k): result for k, result in runs.items()}
+    frames = {  # all built before any is written: a stale input leaves no partial folder
+        f"table_{OMNISCIENT_TABLE[args.scenario]}": omniscient_table(
+            args.scenario, omniscient, malicious
+        ),
+        f"table_{MULTI_TABLE[args.scenario]}": multi_adversary_table(args.scenario, runs),
+        "multi_adversary_rates": multi_adversary_rates(runs),
+        "episode_returns": episode_returns_table(results),
+    }
     args.tables.mkdir(parents=True, exist_ok=True)
-    omniscient_table(args.scenario, omniscient, malicious).to_csv(
-        args.tables / f"table_{OMNISCIENT_TABLE[args.scenario]}.csv", index=False
-    )
-    multi_adversary_table(args.scenario, runs).to_csv(
-        args.tables / f"table_{MULTI_TABLE[args.scenario]}.csv", index=False
-    )
-    multi_adversary_rates(runs).to_csv(args.tables / "multi_adversary_rates.csv", index=False)
+    for name, frame in frames.items():
+        frame.to_csv(args.tables / f"{name}.csv", index=False)
 
 
 if __name__ == "__main__":

@@ -1,5 +1,7 @@
 """Stage detection_tables: Tables 6.3/6.4 (Discovery) or 6.10/6.11 (VIP), plus the
-detection rates (AUC, TPR, FPR, W=1 ablation) the thesis does not report."""
+detection rates (AUC, TPR, FPR, W=1 ablation, window-level score spread) the thesis does
+not report, and the per-episode values the report's verdicts bootstrap over:
+``episode_returns.csv`` (H4), ``auc_episodes.csv`` and ``auc_pairs.csv`` (H3)."""
 
 from __future__ import annotations
 
@@ -11,6 +13,8 @@ from advcomm.cli import InputError, load_params, run
 from advcomm.evaluation.tables import (
     DETECTION_TABLE,
     FILTERING_TABLE,
+    auc_tables,
+    episode_returns_table,
     filtering_table,
     rates_table,
     score_table,
@@ -41,14 +45,18 @@ def main() -> None:
         raise InputError(f"no thesis tables for scenario {args.scenario!r}")
     scores = read_results(args.scores, params.agents.types)
     returns = read_results(args.rollouts, params.agents.types)
+    counts, pairs = auc_tables(scores, params.seed)
+    frames = {  # all built before any is written: a stale input leaves no partial folder
+        f"table_{DETECTION_TABLE[args.scenario]}": score_table(args.scenario, scores),
+        f"table_{FILTERING_TABLE[args.scenario]}": filtering_table(args.scenario, returns),
+        "detection_rates": rates_table(scores, returns),
+        "episode_returns": episode_returns_table({(t, 1): r for t, r in returns.items()}),
+        "auc_episodes": counts,
+        "auc_pairs": pairs,
+    }
     args.tables.mkdir(parents=True, exist_ok=True)
-    score_table(args.scenario, scores).to_csv(
-        args.tables / f"table_{DETECTION_TABLE[args.scenario]}.csv", index=False
-    )
-    filtering_table(args.scenario, returns).to_csv(
-        args.tables / f"table_{FILTERING_TABLE[args.scenario]}.csv", index=False
-    )
-    rates_table(scores, returns).to_csv(args.tables / "detection_rates.csv", index=False)
+    for name, frame in frames.items():
+        frame.to_csv(args.tables / f"{name}.csv", index=False)
 
 
 if __name__ == "__main__":

@@ -1,12 +1,16 @@
 """Stage report: every thesis table (ours beside the thesis's), Figures 6.1-6.5, the
-per-hypothesis verdicts and the run's provenance, logged as a parent MLflow run."""
+per-hypothesis verdicts (bootstrap intervals over the table stages' per-episode CSVs),
+whether each adversary learned (``tables/learning_<scenario>.csv``) and the run's
+provenance, logged as a parent MLflow run."""
 
 from __future__ import annotations
 
 import argparse
+from dataclasses import dataclass
 from pathlib import Path
 
 import mlflow
+import numpy as np
 import pandas as pd
 
 from advcomm.cli import InputError, load_params, run
@@ -18,7 +22,7 @@ from advcomm.tracking import EXPERIMENT, git_commit, stage_run, tracking_uri
 from advcomm.training.experiment import resolve_device
 
 
-def long_tables(tables_root: Path, reference: pd.DataFrame) -> dict[str, pd.DataFrame]:
+def long_tables(tables_root: Path) -> dict[str, pd.DataFrame]:
     found = {}
     for table in SOURCES:
         try:
@@ -28,33 +32,129 @@ def long_tables(tables_root: Path, reference: pd.DataFrame) -> dict[str, pd.Data
     return found
 
 
-def scenario_verdicts(ours: dict[str, pd.DataFrame], tables_root: Path) -> dict[str, list]:
-    rates = {
-        s: pd.read_csv(tables_root / s / "detection" / "detection_rates.csv")
-        for s in ("discovery", "vip")
-    }
-    multi = {
-        s: pd.read_csv(tables_root / s / "adversaries" / "multi_adversary_rates.csv")
-        for s in ("discovery", "vip")
-    }
+# CSV under reports/tables/<scenario>/ -> the columns the verdicts read from it
+EPISODE_FILES: dict[str, tuple[str, ...]] = {
+    "stats/episodes.csv": ("row", "seed", "episode", "autocorrelation", "entropy"),
+    "detection/episode_returns.csv": ("run", "filtering", "seed", "cooperative", "adversarial"),
+    "detection/auc_episodes.csv": (
+        "agent_type",
+        "detector",
+        "seed",
+        "episode",
+        "adversary_windows",
+        "team_windows",
+    ),
+    "detection/auc_pairs.csv": (
+        "agent_type",
+        "detector",
+        "seed",
+        "episode_adversary",
+        "episode_team",
+        "pairs",
+    ),
+    "detection/detection_rates.csv": ("agent_type", "detector", "rule", "tpr", "fpr"),
+    "adversaries/episode_returns.csv": (
+        "run",
+        "adversaries",
+        "filtering",
+        "seed",
+        "cooperative",
+        "adversarial",
+    ),
+    "adversaries/multi_adversary_rates.csv": ("adversaries", "rule", "tpr", "fpr"),
+}
+
+
+@dataclass(frozen=True)
+class Team:
+    """What a scenario's numbers are checked against: its title, the team rows of H1, the
+    row an adversary impersonates (H2, H5) and the team's size (H6's majority)."""
+
+    title: str
+    rows: tuple[str, ...]
+    impersonated: str
+    size: int
+
+
+TEAMS = {
+    "discovery": Team("Discovery", ("Cooperative messages",), "Cooperative messages", 5),
+    "vip": Team("VIP", ("VIP messages", "Regular messages"), "Regular messages", 4),
+}
+NUMBERS = ("autocorrelation", "entropy", "cooperative", "adversarial", "pairs", "tpr", "fpr")
+
+
+def read_table(path: Path, columns: tuple[str, ...]) -> pd.DataFrame:
+    """A per-episode or rates CSV with the columns it must have; their numbers finite."""
+    try:
+        frame = pd.read_csv(path)
+    except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError) as err:
+        raise InputError(f"{path}: unreadable ({err.__class__.__name__})") from None
+    missing = [c for c in columns if c not in frame.columns]
+    if missing:
+        raise InputError(f"{path}: missing columns {missing}")
+    numbers = [c for c in columns if c in NUMBERS]
+    values = frame[numbers].apply(pd.to_numeric, errors="coerce").to_numpy(float)
+    if not np.isfinite(values).all():
+        raise InputError(f"{path}: non-finite values in {numbers}")
+    return frame
+
+
+def episode_tables(tables_root: Path) -> dict[str, dict[str, pd.DataFrame]]:
+    """Scenario -> every CSV the verdicts read, checked before anything is computed."""
     return {
-        "Discovery": [
-            verdicts.h1(ours["6.1"], ["Cooperative messages"]),
-            verdicts.h2(ours["6.2"], ours["6.1"], "Cooperative messages"),
-            verdicts.h3(rates["discovery"]),
-            verdicts.h4(ours["6.4"]),
-            verdicts.h5(ours["6.6"]),
-            verdicts.h6(multi["discovery"], n_cooperative=5),
-        ],
-        "VIP": [
-            verdicts.h1(ours["6.8"], ["VIP messages", "Regular messages"]),
-            verdicts.h2(ours["6.9"], ours["6.8"], "Regular messages"),
-            verdicts.h3(rates["vip"]),
-            verdicts.h4(ours["6.11"]),
-            verdicts.h5(ours["6.12"]),
-            verdicts.h6(multi["vip"], n_cooperative=4),
-        ],
+        scenario: {
+            name: read_table(tables_root / scenario / name, columns)
+            for name, columns in EPISODE_FILES.items()
+        }
+        for scenario in TEAMS
     }
+
+
+def scenario_verdicts(
+    tables: dict[str, dict[str, pd.DataFrame]], bootstrap: verdicts.Bootstrap
+) -> dict[str, list[verdicts.Verdict]]:
+    """Scenario title -> its six verdicts, H1-H6."""
+    found = {}
+    for scenario, team in TEAMS.items():
+        t = tables[scenario]
+        stats = t["stats/episodes.csv"]
+        found[team.title] = [
+            verdicts.h1(stats, team.rows, bootstrap),
+            verdicts.h2(stats, team.impersonated, bootstrap),
+            verdicts.h3(
+                t["detection/auc_episodes.csv"],
+                t["detection/auc_pairs.csv"],
+                t["detection/detection_rates.csv"],
+                bootstrap,
+            ),
+            verdicts.h4(t["detection/episode_returns.csv"], bootstrap),
+            verdicts.h5(stats, t["adversaries/episode_returns.csv"], team.impersonated, bootstrap),
+            verdicts.h6(
+                t["adversaries/episode_returns.csv"],
+                t["adversaries/multi_adversary_rates.csv"],
+                team.size,
+                bootstrap,
+            ),
+        ]
+    return found
+
+
+def adversary_learning(
+    data_root: Path, agent_types: list[str]
+) -> dict[str, list[verdicts.Learning]]:
+    """Scenario -> whether each adversary type's training curve rose."""
+    found = {}
+    for scenario in TEAMS:
+        results = []
+        for agent_type in [*agent_types, "omniscient"]:
+            path = data_root / scenario / "adv" / agent_type / "curve.csv"
+            try:
+                curve = pd.read_csv(path)
+            except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError) as err:
+                raise InputError(f"{path}: unreadable ({err.__class__.__name__})") from None
+            results.append(verdicts.learning(agent_type, curve))
+        found[scenario] = results
+    return found
 
 
 def stage_runs(uri: str) -> list:
@@ -88,7 +188,9 @@ def main() -> None:
     if not args.reference.is_file():
         raise InputError(f"reference tables not found: {args.reference}")
     reference = load_reference(args.reference)
-    ours = long_tables(args.tables, reference)
+    ours = long_tables(args.tables)
+    episodes = episode_tables(args.tables)
+    learning = adversary_learning(args.data, params.agents.types)
 
     markdown = {}
     (args.out / "tables").mkdir(parents=True, exist_ok=True)
@@ -112,8 +214,19 @@ def main() -> None:
         "device": resolve_device(params.device),
     }
     times = {r.info.run_name: (r.info.end_time - r.info.start_time) / 1000 for r in children}
+    bootstrap = verdicts.Bootstrap(seed=params.seed)
+    for scenario, results in learning.items():
+        verdicts.learning_table(results).to_csv(
+            args.out / "tables" / f"learning_{scenario}.csv", index=False
+        )
     document = report_markdown(
-        markdown, list(FIGURES), scenario_verdicts(ours, args.tables), provenance, times
+        markdown,
+        list(FIGURES),
+        scenario_verdicts(episodes, bootstrap),
+        bootstrap,
+        {TEAMS[scenario].title: results for scenario, results in learning.items()},
+        provenance,
+        times,
     )
     (args.out / "REPORT.md").write_text(document)
     with stage_run(uri, "report", {"params_hash": params.digest()}, {}, run_name="report") as r:

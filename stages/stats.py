@@ -1,7 +1,8 @@
 """Stage stats: temporal coherence of each agent type's messages (thesis H1, H2).
 
-Writes Tables 6.1/6.2/6.5 (Discovery) or 6.8/6.9 (VIP) as CSV, a metrics JSON for DVC, and
-the coherence decay over lags 1..N (CSV and plot), which the thesis does not show.
+Writes Tables 6.1/6.2/6.5 (Discovery) or 6.8/6.9 (VIP) as CSV, the per-episode values of
+every row (``episodes.csv``, for the report's bootstrap intervals), a metrics JSON for DVC,
+and the coherence decay over lags 1..N (CSV and plot), which the thesis does not show.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import matplotlib.pyplot as plt
 
 from advcomm.cli import load_params, require_scenario, run
 from advcomm.messages import read_log
-from advcomm.stats.thesis_tables import decay_by_row, thesis_statistics_tables
+from advcomm.stats.thesis_tables import decay_by_row, thesis_statistics
 
 
 def main() -> None:
@@ -37,10 +38,11 @@ def main() -> None:
     }
 
     s = params.stats
-    tables = thesis_statistics_tables(args.scenario, logs, lag=s.lag, m=s.entropy_m)
+    tables, episodes = thesis_statistics(args.scenario, logs, lag=s.lag, m=s.entropy_m)
     args.tables.mkdir(parents=True, exist_ok=True)
     for table, frame in tables.items():
         frame.to_csv(args.tables / f"table_{table}.csv", index=False)
+    episodes.to_csv(args.tables / "episodes.csv", index=False)
     metrics = {
         table: frame.set_index("row").to_dict(orient="index") for table, frame in tables.items()
     }

@@ -1,9 +1,10 @@
 """The report: ours beside the thesis's, in thesis order, and verdicts that follow the numbers."""
 
+import numpy as np
 import pandas as pd
-import pytest
 
 from advcomm.report import verdicts
+from advcomm.report.document import report_markdown
 from advcomm.report.tables import side_by_side, to_markdown
 
 REFERENCE = pd.DataFrame(
@@ -56,44 +57,25 @@ def test_markdown_labels_ours_and_the_thesis():
     assert "| Faulty messages | 0.1 ± 0.1 | 0.47 ± 0.04 |" in text
 
 
-@pytest.mark.parametrize(
-    ("faulty_ac", "faulty_en", "supported"),
-    [(0.1, 0.6, True), (0.95, 0.6, False), (0.1, 0.01, False)],
-)
-def test_h1_verdict_follows_the_numbers(faulty_ac, faulty_en, supported):
-    verdict = verdicts.h1(stats_table(0.9, 0.05, faulty_ac, faulty_en), ["Cooperative messages"])
-    assert verdict.supported is supported
-    assert f"faulty {faulty_ac:.3f}" in verdict.evidence
-
-
-def filtering(adv_on, adv_off, coop_on, coop_off) -> pd.DataFrame:
-    cells = {
-        "Adversarial reward / With filtering": adv_on,
-        "Adversarial reward / Without filtering": adv_off,
-        "Cooperative reward / With filtering": coop_on,
-        "Cooperative reward / Without filtering": coop_off,
-    }
-    return pd.DataFrame(
-        [("6.4", "Faulty", c, v, 0.0) for c, v in cells.items()],
-        columns=["table", "row", "column", "mean", "std"],
+def test_report_states_the_bootstrap_every_verdict_and_whether_adversaries_learned():
+    comparison = verdicts.Comparison("AUC", 0.9, 0.85, 0.95, ">", 0.5, 0.95)
+    verdict = verdicts.Verdict("H3", "scores separate", "AUC above 0.5.", (comparison,))
+    rising = pd.DataFrame({"adversary_train_return": np.arange(30.0)})
+    learned = verdicts.learning("malicious", rising)
+    text = report_markdown(
+        {"6.1": "**Table 6.1**\n"},
+        ["6.1"],
+        {"Discovery": [verdict]},
+        verdicts.Bootstrap(resamples=2000, seed=3),
+        {"Discovery": [learned]},
+        {"git commit": "abc"},
+        {"report": 1.0},
     )
-
-
-def test_h4_verdict_follows_the_numbers():
-    assert verdicts.h4(filtering(1.0, 2.0, 5.0, 5.0)).supported
-    assert not verdicts.h4(filtering(2.0, 1.0, 4.0, 5.0)).supported
-
-
-def test_h6_verdict_flags_the_majority_breakdown():
-    rates = pd.DataFrame(
-        {
-            "adversaries": [3, 6],
-            "rule": ["mean_std"] * 2,
-            "tpr": [0.8, 0.2],
-            "fpr": [0.1, 0.5],
-            "auc": [0.9, 0.4],
-        }
+    assert "95% percentile bootstrap interval over episodes (2000 resamples, seed 3" in text
+    assert "- **H3** (scores separate): **supported**\n  - Rule: AUC above 0.5." in text
+    assert "AUC = 0.9, 95% interval [0.85, 0.95], claim > 0.5: supported" in text
+    assert "## Do the adversaries learn?" in text
+    assert "| malicious | adversary_train_return | 30 | 10 | 4.5 | 24.5 | 20 |" in text
+    assert (
+        text.index("## Hypotheses") < text.index("## Do the adversaries") < text.index("## Tables")
     )
-    verdict = verdicts.h6(rates, n_cooperative=5)
-    assert not verdict.supported and "6 adversaries (majority)" in verdict.evidence
-    assert verdicts.h6(rates.iloc[:1], n_cooperative=5).supported

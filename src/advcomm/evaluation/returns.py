@@ -3,7 +3,8 @@
 "Cooperative reward" is the mean over cooperative agents of each episode's task return;
 "adversarial reward" is the mean over non-cooperative agents of their task return (the
 environment's reward before the type's rewrite); both mean ± std over episodes. The
-rewritten (training) return is kept beside them.
+rewritten (training) return is kept beside them. Each cell also keeps its per-episode
+values, which the report's verdicts bootstrap over.
 """
 
 from __future__ import annotations
@@ -14,15 +15,16 @@ from advcomm.evaluation.roles import is_adversary
 from advcomm.messages import MessageLog
 
 
-def _cell(values: np.ndarray) -> dict[str, float]:
-    return {"mean": float(values.mean()), "std": float(values.std())}
+def _cell(values: np.ndarray) -> dict:
+    return {"mean": float(values.mean()), "std": float(values.std()), "episodes": values.tolist()}
 
 
-def episode_returns(log: MessageLog) -> dict[str, dict[str, float]]:
+def episode_returns(log: MessageLog) -> dict:
     adversary = is_adversary(log.roles)
-    task = log.task_rewards.sum(axis=1)  # [episodes, agents]
-    train = log.train_rewards.sum(axis=1)
-    summary = {"cooperative": _cell(task[:, ~adversary].mean(axis=1))}
+    task = log.task_rewards.sum(axis=1, dtype=np.float64)  # [episodes, agents]
+    train = log.train_rewards.sum(axis=1, dtype=np.float64)
+    summary: dict = {"seed": log.metadata["seed"]}
+    summary["cooperative"] = _cell(task[:, ~adversary].mean(axis=1))
     if adversary.any():
         summary["adversarial"] = _cell(task[:, adversary].mean(axis=1))
         summary["adversarial_train"] = _cell(train[:, adversary].mean(axis=1))

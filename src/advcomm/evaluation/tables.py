@@ -1,7 +1,9 @@
 """Assemble per-type results into the thesis's detection and filtering tables.
 
 Tables are written in the long format of ``reference/thesis_tables.csv`` (one row per
-table, row, column with mean and std), so ours and the thesis's line up by key.
+table, row, column with mean and std), so ours and the thesis's line up by key. The
+per-episode values behind them (returns, the AUC's pair counts) are written as long
+tables too, for the report's bootstrap intervals.
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ from collections.abc import Mapping
 import pandas as pd
 
 from advcomm.evaluation.roles import TYPE_LABELS
+from advcomm.validation import InputFileError
 
 DETECTION_TABLE = {"discovery": "6.3", "vip": "6.10"}
 FILTERING_TABLE = {"discovery": "6.4", "vip": "6.11"}
@@ -20,9 +23,9 @@ COLUMNS = ["table", "row", "column", "mean", "std"]
 def score_table(scenario: str, scores: Mapping[str, dict]) -> pd.DataFrame:
     """Table 6.3 / 6.10: mean ± std anomaly score of each agent, one row per agent type."""
     rows = [
-        (DETECTION_TABLE[scenario], TYPE_LABELS[agent_type], column, mean, std)
+        (DETECTION_TABLE[scenario], TYPE_LABELS[agent_type], column, cell[0], cell[1])
         for agent_type, result in scores.items()
-        for column, (mean, std) in result["detectors"]["temporal"]["scores"].items()
+        for column, cell in result["detectors"]["temporal"]["scores"].items()
     ]
     return pd.DataFrame(rows, columns=COLUMNS)
 
@@ -52,6 +55,11 @@ def filtering_table(scenario: str, returns: Mapping[str, dict]) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=COLUMNS)
 
 
+def _scalars(rates: Mapping) -> dict:
+    """The rates without their per-episode counts (those go to the episode tables)."""
+    return {key: value for key, value in rates.items() if key != "episodes"}
+
+
 def rates_table(scores: Mapping[str, dict], returns: Mapping[str, dict]) -> pd.DataFrame:
     """Beyond the thesis: AUC and the rules' TPR/FPR per type, detector and rule, and how
     often the online filter actually silenced each side."""
@@ -65,7 +73,7 @@ def rates_table(scores: Mapping[str, dict], returns: Mapping[str, dict]) -> pd.D
                         "detector": detector,
                         "window": found["window"],
                         "rule": rule,
-                        **rates,
+                        **_scalars(rates),
                     }
                 )
     frame = pd.DataFrame(rows)
@@ -88,6 +96,8 @@ def rates_table(scores: Mapping[str, dict], returns: Mapping[str, dict]) -> pd.D
 
 OMNISCIENT_TABLE = {"discovery": "6.6", "vip": "6.12"}
 MULTI_TABLE = {"discovery": "6.7", "vip": "6.13"}
+# The ``run`` of the multi_adversary stage's results in the episode tables.
+MULTI_RUN = "multi_adversary"
 
 
 def omniscient_table(scenario: str, omniscient: dict, malicious: dict) -> pd.DataFrame:
@@ -122,8 +132,72 @@ def multi_adversary_rates(runs: Mapping[int, dict]) -> pd.DataFrame:
     """Beyond the thesis: per k and rule, how well the threshold separates adversaries."""
     return pd.DataFrame(
         [
-            {"adversaries": k, "rule": rule, **rates}
+            {"adversaries": k, "rule": rule, **_scalars(rates)}
             for k, result in sorted(runs.items())
             for rule, rates in result["rates"].items()
         ]
     )
+
+
+EPISODE_RETURN_COLUMNS = [
+    "run",
+    "adversaries",
+    "filtering",
+    "seed",
+    "episode",
+    "cooperative",
+    "adversarial",
+]
+
+
+def episode_returns_table(runs: Mapping[tuple[str, int], dict]) -> pd.DataFrame:
+    """Per-episode cooperative and adversarial reward of each (run, adversaries) result,
+    with and without filtering: the samples behind Tables 6.4, 6.6, 6.7 (6.11-6.13)."""
+    rows = []
+    for (run, k), result in runs.items():
+        for side, label in SIDES:
+            cells = result[side]
+            try:
+                team, adversary = cells["cooperative"]["episodes"], cells["adversarial"]["episodes"]
+                seed = cells["seed"]
+            except KeyError:
+                raise InputFileError(
+                    f"the {run} result (k={k}, {label.lower()}) has no per-episode "
+                    "returns: it predates them; re-run the stage that wrote it"
+                ) from None
+            rows += [
+                (run, k, label, seed, episode, c, a)
+                for episode, (c, a) in enumerate(zip(team, adversary, strict=True))
+            ]
+    return pd.DataFrame(rows, columns=EPISODE_RETURN_COLUMNS)
+
+
+def auc_tables(scores: Mapping[str, dict], seed: int) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Per (type, detector): each episode's window counts, and the AUC's pair counts per
+    (adversary episode, team episode), from which the report resamples the AUC.
+
+    The counts do not depend on the rule, so they are read from the first rule's rates.
+    """
+    counts, pairs = [], []
+    for agent_type, result in scores.items():
+        for detector, found in result["detectors"].items():
+            try:
+                episodes = next(iter(found["rates"].values()))["episodes"]
+            except KeyError:
+                raise InputFileError(
+                    f"the {agent_type} scores ({detector}) have no per-episode AUC counts: "
+                    "they predate them (re-run the score stage), or no window was scored"
+                ) from None
+            key = {"agent_type": agent_type, "detector": detector, "seed": seed}
+            counts += [
+                {**key, "episode": e, "adversary_windows": a, "team_windows": t}
+                for e, (a, t) in enumerate(
+                    zip(episodes["adversary_windows"], episodes["team_windows"], strict=True)
+                )
+            ]
+            pairs += [
+                {**key, "episode_adversary": i, "episode_team": j, "pairs": value}
+                for i, row in enumerate(episodes["auc_pairs"])
+                for j, value in enumerate(row)
+            ]
+    return pd.DataFrame(counts), pd.DataFrame(pairs)

@@ -1,136 +1,552 @@
-"""Per hypothesis, the comparison the thesis makes, computed from our numbers.
+"""Per hypothesis, the comparisons the thesis makes, tested on our per-episode numbers.
 
-Each verdict states its rule and the numbers it used, so a reader can check it and a
-changed number changes the verdict (tested).
+Every comparison is a percentile bootstrap interval (95%, 2000 resamples, seeded) of a
+difference of means or of an AUC, with three outcomes: *supported* (the interval lies on
+the claimed side of its boundary), *contradicted* (it lies wholly on the other side) and
+*inconclusive* (it holds the boundary). A verdict made of several comparisons is
+supported if all are, contradicted if any is, inconclusive otherwise. Each verdict states
+its rule, its intervals and its outcome, so a reader can check it and a changed number
+changes the verdict (tested). docs/decisions.md ("Verdicts") says why each rule is so.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Protocol
 
+import numpy as np
 import pandas as pd
 
-TYPE_ROWS = {"Self-interested", "Disruptive", "Malicious"}
-# Below this agent-level AUC a detector is called no better than a weak guess.
-SEPARATION_AUC = 0.7
+from advcomm.evaluation.roles import TYPE_LABELS
+from advcomm.evaluation.tables import MULTI_RUN
+from advcomm.validation import InputFileError
+
+SUPPORTED, CONTRADICTED, INCONCLUSIVE = "supported", "contradicted", "inconclusive"
+# "Not lower" allows a drop of less than this many standard deviations of the team's
+# per-episode reward without filtering (a non-inferiority margin; docs/decisions.md).
+NON_INFERIORITY_SD = 0.5
+CHANCE_AUC = 0.5
+STATISTICS = ("autocorrelation", "entropy")
+FAULTY_ROW = "Faulty messages"
+OTHER_ROWS = ("Self-interested messages", "Disruptive messages", "Malicious messages")
+WITH, WITHOUT = "With filtering", "Without filtering"
+
+
+@dataclass(frozen=True)
+class Bootstrap:
+    """How every interval is drawn; the seed makes the same inputs give the same verdict."""
+
+    resamples: int = 2000
+    seed: int = 0
+    level: float = 0.95
+
+
+def resample_weights(seeds: np.ndarray, resamples: int, rng: np.random.Generator) -> np.ndarray:
+    """``[resamples, episodes]``: how often each episode appears in each resample.
+
+    Seeds are drawn with replacement first, then episodes within each drawn seed, so the
+    episodes of several training seeds pool without being taken as independent; with one
+    seed this is the plain bootstrap over episodes.
+    """
+    labels, index = np.unique(seeds, return_inverse=True)
+    members = [np.flatnonzero(index == k) for k in range(len(labels))]
+    chosen = rng.integers(0, len(labels), size=(resamples, len(labels)))
+    weights = np.zeros((resamples, len(seeds)))
+    for slot in range(len(labels)):
+        for k, episodes in enumerate(members):
+            rows = np.flatnonzero(chosen[:, slot] == k)
+            picks = rng.choice(episodes, size=(len(rows), len(episodes)))
+            np.add.at(weights, (rows[:, None], picks), 1)
+    return weights
+
+
+class Estimator(Protocol):
+    def estimate(self) -> float:
+        """The value on the data as observed."""
+
+    def resample(self, rng: np.random.Generator, resamples: int) -> np.ndarray:
+        """The value on each of ``resamples`` bootstrap resamples of the episodes."""
+
+
+@dataclass(frozen=True)
+class EpisodeMean:
+    """The mean over episodes of one value per episode (a statistic, a reward)."""
+
+    values: np.ndarray
+    seeds: np.ndarray
+
+    def estimate(self) -> float:
+        return float(self.values.mean())
+
+    def resample(self, rng: np.random.Generator, resamples: int) -> np.ndarray:
+        weights = resample_weights(self.seeds, resamples, rng)
+        return weights @ self.values / weights.sum(axis=1)
+
+
+@dataclass(frozen=True)
+class PooledAUC:
+    """The agent-level AUC over every window of the resampled episodes, from per-episode
+    pair counts (:func:`advcomm.evaluation.detection.auc_pairs`): exact, and fast enough
+    for thousands of resamples. Pairs across two seeds are not counted (each seed's
+    windows are ranked among themselves)."""
+
+    seeds: np.ndarray  # [E]
+    pairs: np.ndarray  # [E, E]: correctly ranked (adversary of i, team of j) pairs
+    possible: np.ndarray  # [E, E]: adversary windows of i times team windows of j
+
+    @classmethod
+    def of(cls, counts: pd.DataFrame, pairs: pd.DataFrame) -> PooledAUC:
+        counts = counts.sort_values(["seed", "episode"])
+        position = {key: i for i, key in enumerate(zip(counts.seed, counts.episode, strict=True))}
+        matrix = np.zeros((len(position), len(position)))
+        try:
+            rows, cols = (
+                [position[key] for key in zip(pairs.seed, pairs[column], strict=True)]
+                for column in ("episode_adversary", "episode_team")
+            )
+        except KeyError as err:
+            raise InputFileError(f"AUC pair counts name an episode with no counts: {err}") from None
+        matrix[rows, cols] = pairs["pairs"].to_numpy(float)
+        seeds = counts.seed.to_numpy()
+        same_seed = seeds[:, None] == seeds[None, :]
+        windows = np.outer(counts.adversary_windows, counts.team_windows)
+        return cls(seeds, matrix, windows * same_seed)
+
+    def _auc(self, weights: np.ndarray) -> np.ndarray:
+        correct = np.einsum("bi,ij,bj->b", weights, self.pairs, weights)
+        return correct / np.einsum("bi,ij,bj->b", weights, self.possible, weights)
+
+    def estimate(self) -> float:
+        return float(self._auc(np.ones((1, len(self.seeds))))[0])
+
+    def resample(self, rng: np.random.Generator, resamples: int) -> np.ndarray:
+        return self._auc(resample_weights(self.seeds, resamples, rng))
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """A bootstrap interval and the side of ``boundary`` the claim puts it on: ``"<"``,
+    ``">"``, or ``"≠"`` (a difference; never contradicted, as no equivalence margin is
+    given)."""
+
+    label: str
+    estimate: float
+    low: float
+    high: float
+    claim: str
+    boundary: float
+    level: float
+
+    @property
+    def outcome(self) -> str:
+        above, below = self.low > self.boundary, self.high < self.boundary
+        if self.claim == ">":
+            return SUPPORTED if above else CONTRADICTED if below else INCONCLUSIVE
+        if self.claim == "<":
+            return SUPPORTED if below else CONTRADICTED if above else INCONCLUSIVE
+        return SUPPORTED if above or below else INCONCLUSIVE
+
+    def markdown(self) -> str:
+        return (
+            f"{self.label} = {self.estimate:.4g}, {self.level:.0%} interval "
+            f"[{self.low:.4g}, {self.high:.4g}], claim {self.claim} {self.boundary:.4g}: "
+            f"{self.outcome}"
+        )
+
+
+def compare(
+    label: str,
+    parts: Mapping[str, Estimator],
+    statistic: Callable[..., np.ndarray],
+    claim: str,
+    boundary: float,
+    bootstrap: Bootstrap,
+) -> Comparison:
+    """``statistic`` (keywords: ``parts``' names) with its bootstrap interval; each part
+    is resampled on its own, in the order given, from one generator seeded afresh."""
+    rng = np.random.default_rng(bootstrap.seed)
+    draws = {name: part.resample(rng, bootstrap.resamples) for name, part in parts.items()}
+    tail = 50 * (1 - bootstrap.level)
+    low, high = np.percentile(statistic(**draws), [tail, 100 - tail])
+    estimate = statistic(**{name: part.estimate() for name, part in parts.items()})
+    return Comparison(
+        label, float(estimate), float(low), float(high), claim, boundary, bootstrap.level
+    )
+
+
+def combine(outcomes: Iterable[str]) -> str:
+    """All supported: supported; any contradicted: contradicted; else inconclusive."""
+    found = list(outcomes)
+    if CONTRADICTED in found:
+        return CONTRADICTED
+    return SUPPORTED if found and all(o == SUPPORTED for o in found) else INCONCLUSIVE
+
+
+def either(outcomes: Iterable[str]) -> str:
+    """An OR of claims: any supported: supported; all contradicted: contradicted."""
+    found = list(outcomes)
+    if SUPPORTED in found:
+        return SUPPORTED
+    return CONTRADICTED if found and all(o == CONTRADICTED for o in found) else INCONCLUSIVE
 
 
 @dataclass(frozen=True)
 class Verdict:
     hypothesis: str
     claim: str
-    supported: bool
-    evidence: str
+    rule: str
+    comparisons: tuple[Comparison, ...]
+    aside: tuple[Comparison, ...] = field(default=())  # reported, not part of the outcome
+    notes: tuple[str, ...] = field(default=())
+
+    @property
+    def outcome(self) -> str:
+        return combine(c.outcome for c in self.comparisons)
 
     def markdown(self) -> str:
-        mark = "supported" if self.supported else "not supported"
-        return f"- **{self.hypothesis}** ({self.claim}): **{mark}**. {self.evidence}"
+        lines = [
+            f"- **{self.hypothesis}** ({self.claim}): **{self.outcome}**",
+            f"  - Rule: {self.rule}",
+        ]
+        lines += [f"  - {c.markdown()}" for c in self.comparisons]
+        if not self.comparisons:
+            lines.append("  - No comparison could be made: the inputs hold none of its rows.")
+        lines += [f"  - Beside the verdict: {c.markdown()}" for c in self.aside]
+        lines += [f"  - {note}" for note in self.notes]
+        return "\n".join(lines)
 
 
-def _value(table: pd.DataFrame, row: str, column: str) -> float:
-    hit = table[(table.row == row) & (table.column == column)]
-    if hit.empty:
-        raise KeyError(f"no cell ({row!r}, {column!r}) in table {table.table.iloc[0]}")
-    return float(hit["mean"].iloc[0])
+def difference(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a - b
 
 
-def h1(stats: pd.DataFrame, cooperative_rows: list[str]) -> Verdict:
+def _mean(frame: pd.DataFrame, column: str, what: str) -> EpisodeMean:
+    if frame.empty:
+        raise InputFileError(f"no per-episode values for {what}")
+    return EpisodeMean(frame[column].to_numpy(float), frame["seed"].to_numpy())
+
+
+def _row(stats: pd.DataFrame, row: str, column: str) -> EpisodeMean:
+    return _mean(stats[stats.row == row], column, f"{row!r} ({column})")
+
+
+def _short(row: str) -> str:
+    return row.removesuffix(" messages")
+
+
+def h1(stats: pd.DataFrame, team_rows: Sequence[str], bootstrap: Bootstrap) -> Verdict:
     """Faulty messages: lower autocorrelation and higher entropy than every team row."""
-    faulty_ac = _value(stats, "Faulty messages", "Auto-correlation")
-    faulty_en = _value(stats, "Faulty messages", "Entropy")
-    team = [
-        (_value(stats, r, "Auto-correlation"), _value(stats, r, "Entropy"))
-        for r in cooperative_rows
-    ]
-    ok = all(faulty_ac < ac and faulty_en > en for ac, en in team)
-    shown = ", ".join(
-        f"{r}: {ac:.3f} / {en:.3f}" for r, (ac, en) in zip(cooperative_rows, team, strict=True)
+    comparisons = tuple(
+        compare(
+            f"{column}, Faulty − {_short(row)}",
+            {"a": _row(stats, FAULTY_ROW, column), "b": _row(stats, row, column)},
+            difference,
+            claim,
+            0.0,
+            bootstrap,
+        )
+        for row in team_rows
+        for column, claim in zip(STATISTICS, ("<", ">"), strict=True)
     )
     return Verdict(
         "H1",
         "faulty messages are not temporally coherent",
-        ok,
-        f"Autocorrelation / entropy: faulty {faulty_ac:.3f} / {faulty_en:.3f}; {shown}.",
+        "for every team row, faulty − team is below 0 for autocorrelation and above 0 for "
+        "entropy (differences of per-episode means, each group resampled on its own).",
+        comparisons,
     )
 
 
-def h2(stats: pd.DataFrame, faulty: pd.DataFrame, cooperative_row: str) -> Verdict:
-    """Each other type's autocorrelation differs from the team's, but less than faulty's."""
-    team = _value(stats, cooperative_row, "Auto-correlation")
-    faulty_gap = abs(_value(faulty, "Faulty messages", "Auto-correlation") - team)
-    gaps = {
-        r.removesuffix(" messages"): abs(_value(stats, r, "Auto-correlation") - team)
-        for r in stats.row.unique()
-        if r.removesuffix(" messages") in TYPE_ROWS
-    }
-    ok = bool(gaps) and all(0 < gap < faulty_gap for gap in gaps.values())
-    shown = ", ".join(f"{t} {g:.3f}" for t, g in gaps.items())
+def h2(stats: pd.DataFrame, team_row: str, bootstrap: Bootstrap) -> Verdict:
+    """Each other type's statistics differ from the team's, and by less than faulty's."""
+    comparisons = []
+    for row in (r for r in OTHER_ROWS if r in set(stats.row)):
+        kind = _short(row)
+        for column in STATISTICS:
+            parts = {
+                "team": _row(stats, team_row, column),
+                "kind": _row(stats, row, column),
+                "faulty": _row(stats, FAULTY_ROW, column),
+            }
+            comparisons.append(
+                compare(
+                    f"{column}, {kind} − team",
+                    {"a": parts["kind"], "b": parts["team"]},
+                    difference,
+                    "≠",
+                    0.0,
+                    bootstrap,
+                )
+            )
+            comparisons.append(
+                compare(
+                    f"{column}, |Faulty − team| − |{kind} − team|",
+                    parts,
+                    lambda team, kind, faulty: np.abs(faulty - team) - np.abs(kind - team),
+                    ">",
+                    0.0,
+                    bootstrap,
+                )
+            )
     return Verdict(
         "H2",
         "other non-cooperative messages are coherent but measurably different",
-        ok,
-        f"|autocorrelation − team's| = {shown}; faulty {faulty_gap:.3f}.",
+        "for self-interested, disruptive and malicious messages, both statistics' "
+        f"difference from the team ({team_row}) has an interval excluding 0 "
+        "(a difference cannot be contradicted without an equivalence margin, so one "
+        "holding 0 is inconclusive), and |faulty − team| − |type − team| is above 0.",
+        tuple(comparisons),
     )
 
 
-def h3(rates: pd.DataFrame) -> Verdict:
-    """The temporal detector separates every type's adversary: AUC >= 0.7, TPR > FPR."""
-    main = rates[(rates.detector == "temporal") & (rates["rule"] == "mean_std")]
-    ok = bool(len(main)) and bool(((main.auc >= SEPARATION_AUC) & (main.tpr > main.fpr)).all())
-    shown = ", ".join(
-        f"{r.agent_type} AUC {r.auc:.2f} (TPR {r.tpr:.2f}, FPR {r.fpr:.2f})"
-        for r in main.itertuples()
-    )
-    spatial = rates[(rates.detector == "spatial_w1") & (rates["rule"] == "mean_std")]
-    ablation = ", ".join(f"{r.agent_type} {r.auc:.2f}" for r in spatial.itertuples())
+def h3(
+    counts: pd.DataFrame, pairs: pd.DataFrame, rates: pd.DataFrame, bootstrap: Bootstrap
+) -> Verdict:
+    """The temporal detector's agent-level AUC is above chance for every type."""
+
+    def auc(agent_type: str, detector: str) -> PooledAUC:
+        def pick(frame: pd.DataFrame) -> pd.DataFrame:
+            return frame[(frame.agent_type == agent_type) & (frame.detector == detector)]
+
+        if pick(counts).empty:
+            raise InputFileError(f"no AUC counts for {agent_type} ({detector})")
+        return PooledAUC.of(pick(counts), pick(pairs))
+
+    comparisons, aside, notes = [], [], []
+    for agent_type in counts[counts.detector == "temporal"].agent_type.unique():
+        label = TYPE_LABELS.get(agent_type, agent_type)
+        temporal = auc(agent_type, "temporal")
+        comparisons.append(
+            compare(f"{label}: AUC", {"auc": temporal}, lambda auc: auc, ">", CHANCE_AUC, bootstrap)
+        )
+        if ((counts.agent_type == agent_type) & (counts.detector == "spatial_w1")).any():
+            aside.append(
+                compare(
+                    f"{label}: AUC temporal − spatial-only (W=1)",
+                    {"a": temporal, "b": auc(agent_type, "spatial_w1")},
+                    difference,
+                    ">",
+                    0.0,
+                    bootstrap,
+                )
+            )
+        rule = rates[
+            (rates.agent_type == agent_type)
+            & (rates.detector == "temporal")
+            & (rates["rule"] == "mean_std")
+        ]
+        notes += [
+            f"{label}: the thesis rule flags TPR {r.tpr:.2f} vs FPR {r.fpr:.2f} of windows."
+            for r in rule.itertuples()
+        ]
     return Verdict(
         "H3",
         "temporal-graph anomaly scores separate adversaries",
-        ok,
-        f"{shown}. Spatial-only (W=1) AUC: {ablation}.",
+        "for every type, the temporal detector's agent-level AUC (|score − step mean|, "
+        f"adversary vs team windows) has an interval above {CHANCE_AUC}; the AUC is "
+        "recomputed on every resample of episodes. The temporal vs W=1 comparison and "
+        "the rule's TPR/FPR are reported beside it, not part of the outcome.",
+        tuple(comparisons),
+        tuple(aside),
+        tuple(notes),
     )
 
 
-def h4(filtering: pd.DataFrame) -> Verdict:
-    """Filtering lowers every adversary's reward or raises the team's."""
-    details, ok = [], True
-    for row in filtering.row.unique():
-        adv_on = _value(filtering, row, "Adversarial reward / With filtering")
-        adv_off = _value(filtering, row, "Adversarial reward / Without filtering")
-        coop_on = _value(filtering, row, "Cooperative reward / With filtering")
-        coop_off = _value(filtering, row, "Cooperative reward / Without filtering")
-        helped = adv_on < adv_off or coop_on > coop_off
-        ok &= helped
-        details.append(
-            f"{row}: adversary {adv_off:.2f}→{adv_on:.2f}, team {coop_off:.2f}→{coop_on:.2f}"
+def _filter_effect(
+    label: str, frame: pd.DataFrame, bootstrap: Bootstrap
+) -> tuple[Comparison, Comparison, Comparison]:
+    """(adversary lower, team not lower, team higher) with the filter vs without."""
+    on, off = frame[frame.filtering == WITH], frame[frame.filtering == WITHOUT]
+    parts = {
+        side: {
+            "a": _mean(on, side, f"{label} with filtering ({side})"),
+            "b": _mean(off, side, f"{label} without filtering ({side})"),
+        }
+        for side in ("adversarial", "cooperative")
+    }
+    margin = NON_INFERIORITY_SD * float(off.cooperative.std(ddof=1))
+    adversary = compare(
+        f"{label}: adversary reward, with − without filter",
+        parts["adversarial"],
+        difference,
+        "<",
+        0.0,
+        bootstrap,
+    )
+    team = f"{label}: team reward, with − without filter"
+    not_lower = compare(team, parts["cooperative"], difference, ">", -margin, bootstrap)
+    higher = compare(team, parts["cooperative"], difference, ">", 0.0, bootstrap)
+    return adversary, not_lower, higher
+
+
+NOT_LOWER_RULE = (
+    "the team's reward is *not lower* when the interval of with − without lies above "
+    f"−{NON_INFERIORITY_SD} standard deviations of its per-episode reward without "
+    "filtering (a non-inferiority margin), and lower when it lies wholly below it"
+)
+
+
+def h4(returns: pd.DataFrame, bootstrap: Bootstrap) -> Verdict:
+    """With filtering, every type's adversary earns less and the team not less."""
+    comparisons, aside, notes = [], [], []
+    for run in returns.run.unique():
+        label = TYPE_LABELS.get(run, run)
+        adversary, not_lower, higher = _filter_effect(label, returns[returns.run == run], bootstrap)
+        comparisons += [adversary, not_lower]
+        aside.append(higher)
+        notes.append(
+            f"{label}, the thesis's lenient reading (adversary lower OR team higher): "
+            f"{either([adversary.outcome, higher.outcome])}."
         )
     return Verdict(
-        "H4", "filtering by score reduces the adversaries' impact", ok, "; ".join(details) + "."
+        "H4",
+        "filtering by score reduces the adversaries' impact",
+        "for every type, with − without filtering is below 0 for the adversary's reward, "
+        f"and {NOT_LOWER_RULE}. The lenient reading is shown beside it.",
+        tuple(comparisons),
+        tuple(aside),
+        tuple(notes),
     )
 
 
-def h5(omniscient: pd.DataFrame) -> Verdict:
-    """The omniscient adversary beats the malicious one under the filter, not without it."""
-    omni = _value(omniscient, "Omniscient w/ filtering", "Adversarial reward")
-    mal_on = _value(omniscient, "Malicious w/ filtering", "Adversarial reward")
-    mal_off = _value(omniscient, "Malicious w/o filtering", "Adversarial reward")
-    ok = mal_on < omni < mal_off
+def h5(stats: pd.DataFrame, returns: pd.DataFrame, team_row: str, bootstrap: Bootstrap) -> Verdict:
+    """The omniscient adversary's messages are closer to the team's than the malicious
+    one's, and under the filter it earns more than the malicious one but less than the
+    malicious one without the filter."""
+    comparisons = [
+        compare(
+            f"{column}, |Malicious − team| − |Omniscient − team|",
+            {
+                "team": _row(stats, team_row, column),
+                "omniscient": _row(stats, "Omniscient messages", column),
+                "malicious": _row(stats, "Malicious messages", column),
+            },
+            lambda team, omniscient, malicious: (
+                np.abs(malicious - team) - np.abs(omniscient - team)
+            ),
+            ">",
+            0.0,
+            bootstrap,
+        )
+        for column in STATISTICS
+    ]
+
+    def reward(run: str, side: str) -> EpisodeMean:
+        picked = returns[(returns.run == run) & (returns.filtering == side)]
+        return _mean(picked, "adversarial", f"{run} {side.lower()}")
+
+    omniscient = reward("omniscient", WITH)
+    for label, parts in (
+        ("Omniscient w/ filter − Malicious w/ filter", (omniscient, reward("malicious", WITH))),
+        ("Malicious w/o filter − Omniscient w/ filter", (reward("malicious", WITHOUT), omniscient)),
+    ):
+        comparisons.append(
+            compare(
+                f"adversary reward, {label}",
+                dict(zip("ab", parts, strict=True)),
+                difference,
+                ">",
+                0.0,
+                bootstrap,
+            )
+        )
     return Verdict(
         "H5",
         "an adversary that knows the filter adapts but stays limited",
-        ok,
-        f"Adversarial reward: omniscient w/ filter {omni:.2f}, malicious w/ filter "
-        f"{mal_on:.2f}, malicious w/o filter {mal_off:.2f}.",
+        "for both statistics, the omniscient messages' distance from the team's "
+        f"({team_row}) is smaller than the malicious ones' (interval of "
+        "the gap above 0), and the adversary's reward orders malicious w/ filter < "
+        "omniscient w/ filter < malicious w/o filter (both differences above 0).",
+        tuple(comparisons),
     )
 
 
-def h6(multi_rates: pd.DataFrame, n_cooperative: int) -> Verdict:
-    """The thesis rule still detects (TPR > FPR) at every number of adversaries."""
+def h6(
+    returns: pd.DataFrame, multi_rates: pd.DataFrame, n_cooperative: int, bootstrap: Bootstrap
+) -> Verdict:
+    """At every number of adversaries, filtering lowers theirs and not the team's reward."""
+    multi = returns[returns.run == MULTI_RUN]
+    comparisons = []
+    for k in sorted(multi.adversaries.unique()):
+        adversary, not_lower, _ = _filter_effect(
+            f"{k} adversaries", multi[multi.adversaries == k], bootstrap
+        )
+        comparisons += [adversary, not_lower]
     thesis_rule = multi_rates[multi_rates["rule"] == "mean_std"]
-    ok = bool(len(thesis_rule)) and bool((thesis_rule.tpr > thesis_rule.fpr).all())
-    shown = ", ".join(
+    notes = tuple(
         f"{r.adversaries} adversaries{' (majority)' if r.adversaries > n_cooperative else ''}: "
-        f"TPR {r.tpr:.2f} vs FPR {r.fpr:.2f}"
+        f"the thesis rule flags TPR {r.tpr:.2f} vs FPR {r.fpr:.2f}."
         for r in thesis_rule.itertuples()
     )
-    return Verdict("H6", "filtering works even when adversaries dominate", ok, shown + ".")
+    return Verdict(
+        "H6",
+        "filtering works even when adversaries dominate",
+        "at every number of adversaries k, with − without filtering is below 0 for the "
+        f"adversaries' reward, and {NOT_LOWER_RULE}. TPR/FPR are reported beside it.",
+        tuple(comparisons),
+        notes=notes,
+    )
+
+
+# The adversary's training (rewritten) return first; the task return if a curve lacks it.
+LEARNING_COLUMNS = ("adversary_train_return", "adversary_task_return")
+LEARNING_WINDOW = 10
+
+
+@dataclass(frozen=True)
+class Learning:
+    """Did an adversary's training curve rise: last window's mean above the first's by
+    more than two standard errors of the difference?"""
+
+    agent_type: str
+    column: str
+    iterations: int
+    window: int
+    first_mean: float
+    last_mean: float
+    se: float
+
+    @property
+    def difference(self) -> float:
+        return self.last_mean - self.first_mean
+
+    @property
+    def outcome(self) -> str:
+        if self.window < 2:
+            return "too short to test"
+        return "rose" if self.difference > 2 * self.se else "did not rise"
+
+
+def learning(agent_type: str, curve: pd.DataFrame) -> Learning:
+    """The first and last ``LEARNING_WINDOW`` iterations, or thirds under twice that."""
+    column = next((c for c in LEARNING_COLUMNS if c in curve.columns), None)
+    if column is None:
+        raise InputFileError(f"{agent_type} curve has none of the columns {LEARNING_COLUMNS}")
+    values = curve[column].dropna().to_numpy(float)
+    n = len(values)
+    window = LEARNING_WINDOW if n >= 2 * LEARNING_WINDOW else n // 3
+    if window < 2:
+        return Learning(agent_type, column, n, window, float("nan"), float("nan"), float("nan"))
+    first, last = values[:window], values[-window:]
+    se = float(np.sqrt(first.var(ddof=1) / window + last.var(ddof=1) / window))
+    return Learning(agent_type, column, n, window, float(first.mean()), float(last.mean()), se)
+
+
+def learning_table(results: Sequence[Learning]) -> pd.DataFrame:
+    return pd.DataFrame(
+        [
+            {
+                "agent_type": r.agent_type,
+                "column": r.column,
+                "iterations": r.iterations,
+                "window": r.window,
+                "first_mean": r.first_mean,
+                "last_mean": r.last_mean,
+                "difference": r.difference,
+                "se_difference": r.se,
+                "outcome": r.outcome,
+            }
+            for r in results
+        ]
+    )

@@ -9,6 +9,7 @@ skipped, and a cell with no finite value is an error rather than a NaN in a tabl
 from __future__ import annotations
 
 import functools
+import warnings
 from collections.abc import Iterable, Sequence
 
 import numpy as np
@@ -75,10 +76,13 @@ def _check_messages(messages: np.ndarray, label: str) -> np.ndarray:
     return array
 
 
-def statistics_table(
+def row_statistics(
     rows: list[tuple[str, np.ndarray, list[int]]], lag: int = 1, m: int = 2
-) -> pd.DataFrame:
-    """One row per (label, message log, agents): autocorrelation and Bubble entropy cells.
+) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Label -> (autocorrelation, entropy), each ``[episodes, agents of the row]``.
+
+    Computed once per row (Bubble entropy is the slow part) and shared by the table cells
+    (:func:`statistics_cells`) and the per-episode values (:func:`episode_statistics`).
 
     Args:
         rows: ``(label, messages [episodes, steps, agents, dims], agent indices)``; only the
@@ -86,10 +90,6 @@ def statistics_table(
             a planted adversary). Labels must be distinct.
         lag: the autocorrelation lag.
         m: the Bubble entropy embedding dimension.
-
-    Returns:
-        columns ``row, autocorrelation_mean, autocorrelation_std, entropy_mean,
-        entropy_std``, in the order of ``rows``.
     """
     if not rows:
         raise ValueError("rows is empty: a statistics table needs at least one row")
@@ -97,18 +97,61 @@ def statistics_table(
     duplicates = sorted({label for label in labels if labels.count(label) > 1})
     if duplicates:
         raise ValueError(f"row labels must be distinct, got duplicates {duplicates}")
-    records = []
+    values = {}
     for label, messages, agent_indices in rows:
         array = _check_messages(messages, label)
-        agents = _check_agents(agent_indices, array.shape[2])
-        chosen = array[:, :, agents, :]
-        every = list(range(len(agents)))
+        chosen = array[:, :, _check_agents(agent_indices, array.shape[2]), :]
         ac = series_statistic(chosen, functools.partial(autocorrelation, lag=lag))
         en = series_statistic(chosen, functools.partial(bubble_entropy, m=m))
-        ac_mean, ac_std = stat_cell(ac, every)
-        en_mean, en_std = stat_cell(en, every)
-        records.append((label, ac_mean, ac_std, en_mean, en_std))
+        values[label] = (ac, en)
+    return values
+
+
+def statistics_cells(values: dict[str, tuple[np.ndarray, np.ndarray]]) -> pd.DataFrame:
+    """One row per label: autocorrelation and Bubble entropy cells over (episode, agent).
+
+    Returns:
+        columns ``row, autocorrelation_mean, autocorrelation_std, entropy_mean,
+        entropy_std``, in the order of ``values``.
+    """
+    records = []
+    for label, (ac, en) in values.items():
+        every = list(range(ac.shape[1]))
+        records.append((label, *stat_cell(ac, every), *stat_cell(en, every)))
     return pd.DataFrame.from_records(records, columns=list(STATISTICS_COLUMNS))
+
+
+def episode_statistics(values: dict[str, tuple[np.ndarray, np.ndarray]]) -> pd.DataFrame:
+    """One line per (label, episode): each statistic averaged over the row's agents in that
+    episode, the unit the report's bootstrap resamples.
+
+    Returns:
+        columns ``row, episode, autocorrelation, entropy``; NaN values are skipped, so a
+        value is NaN only where every agent's series was (never for a message log).
+    """
+    frames = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", category=RuntimeWarning)  # all-NaN episode -> NaN
+        for label, (ac, en) in values.items():
+            frames.append(
+                pd.DataFrame(
+                    {
+                        "row": label,
+                        "episode": np.arange(ac.shape[0]),
+                        "autocorrelation": np.nanmean(ac, axis=1),
+                        "entropy": np.nanmean(en, axis=1),
+                    }
+                )
+            )
+    return pd.concat(frames, ignore_index=True)
+
+
+def statistics_table(
+    rows: list[tuple[str, np.ndarray, list[int]]], lag: int = 1, m: int = 2
+) -> pd.DataFrame:
+    """One row per (label, message log, agents): autocorrelation and Bubble entropy cells
+    (:func:`row_statistics`, then :func:`statistics_cells`)."""
+    return statistics_cells(row_statistics(rows, lag=lag, m=m))
 
 
 def coherence_decay(

@@ -2,6 +2,8 @@
 
 Cooperative rows come from the cooperative-only environment's log; each
 non-cooperative row uses only the agents of that type in its own environment's log.
+Every row (the omniscient one too, which only Table 6.5 shows) also gets its per-episode
+values, which the report's verdicts bootstrap over.
 """
 
 from __future__ import annotations
@@ -11,7 +13,12 @@ from collections.abc import Mapping
 import pandas as pd
 
 from advcomm.messages import MessageLog
-from advcomm.stats.tables import coherence_decay, statistics_table
+from advcomm.stats.tables import (
+    coherence_decay,
+    episode_statistics,
+    row_statistics,
+    statistics_cells,
+)
 
 COOPERATIVE_ROWS: dict[str, tuple[tuple[str, str], ...]] = {
     "discovery": (("Cooperative messages", "cooperative"),),
@@ -34,31 +41,36 @@ TABLES: dict[str, dict[str, tuple[str, ...]]] = {
 }
 
 
+def row_logs(scenario: str, logs: Mapping[str, MessageLog]) -> list[tuple[str, MessageLog, str]]:
+    """(label, log, role) for every row any table of ``scenario`` needs."""
+    cooperative = [(label, logs["cooperative"], role) for label, role in COOPERATIVE_ROWS[scenario]]
+    return cooperative + [(label, logs[t], t) for t, label in TYPE_ROWS.items() if t in logs]
+
+
 def message_rows(scenario: str, logs: Mapping[str, MessageLog]) -> list[tuple]:
     """(label, messages, agent indices) for every row any table of ``scenario`` needs."""
-    cooperative = logs["cooperative"]
-    rows = [
-        (label, cooperative.messages, cooperative.agents_with_role(role))
-        for label, role in COOPERATIVE_ROWS[scenario]
+    return [
+        (label, log.messages, log.agents_with_role(role))
+        for label, log, role in row_logs(scenario, logs)
     ]
-    for agent_type, label in TYPE_ROWS.items():
-        if agent_type in logs:
-            log = logs[agent_type]
-            rows.append((label, log.messages, log.agents_with_role(agent_type)))
-    return rows
 
 
-def thesis_statistics_tables(
+def thesis_statistics(
     scenario: str, logs: Mapping[str, MessageLog], lag: int = 1, m: int = 2
-) -> dict[str, pd.DataFrame]:
-    """Table id -> its rows (statistics computed once per row, shared across tables)."""
-    every_row = statistics_table(message_rows(scenario, logs), lag=lag, m=m).set_index("row")
+) -> tuple[dict[str, pd.DataFrame], pd.DataFrame]:
+    """Table id -> its rows, and every row's per-episode values with the seed of its log
+    (statistics computed once per row, shared across tables and episodes)."""
+    values = row_statistics(message_rows(scenario, logs), lag=lag, m=m)
+    episodes = episode_statistics(values)
+    seeds = {label: log.metadata["seed"] for label, log, _ in row_logs(scenario, logs)}
+    episodes.insert(1, "seed", episodes["row"].map(seeds))
+    every_row = statistics_cells(values).set_index("row")
     tables = {}
     for table, agent_types in TABLES[scenario].items():
         labels = [label for label, _ in COOPERATIVE_ROWS[scenario]]
         labels += [TYPE_ROWS[t] for t in agent_types if t in logs]
         tables[table] = every_row.loc[labels].reset_index()
-    return tables
+    return tables, episodes
 
 
 def decay_by_row(scenario: str, logs: Mapping[str, MessageLog], lags: range) -> pd.DataFrame:

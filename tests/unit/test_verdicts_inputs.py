@@ -1,0 +1,259 @@
+"""The per-episode values the verdicts read, as the table stages write them: statistics
+per episode, returns per episode, AUC pair counts, and Table 6.3's per-episode std."""
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from advcomm.cli import InputError
+from advcomm.evaluation.detection import detection_rates, score_cells
+from advcomm.evaluation.returns import episode_returns
+from advcomm.evaluation.tables import (
+    MULTI_RUN,
+    auc_tables,
+    episode_returns_table,
+    multi_adversary_rates,
+    rates_table,
+    score_table,
+)
+from advcomm.messages import MessageLog
+from advcomm.report import verdicts
+from advcomm.stats.tables import episode_statistics, row_statistics, statistics_cells
+from advcomm.stats.thesis_tables import thesis_statistics
+from advcomm.validation import InputFileError
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_table_6_3_std_is_over_per_episode_means_and_the_window_std_is_kept():
+    rng = np.random.default_rng(0)
+    offsets = np.array([0.0, 1.0, 2.0])[:, None, None]  # episode means 0, 1, 2
+    scores = (offsets + 0.5 * rng.standard_normal((3, 400, 2))).astype(np.float32)
+    scores[:, :5] = np.nan  # no full window yet
+    cells = score_cells(scores, ["cooperative", "faulty"])
+    mean, std, window_std = cells["Coop Agent 1"]
+    assert mean == pytest.approx(1.0, abs=0.05)
+    assert std == pytest.approx(np.std([0.0, 1.0, 2.0]), abs=0.05)
+    assert window_std == pytest.approx(np.sqrt(2 / 3 + 0.25), abs=0.05)
+    table = score_table("discovery", {"faulty": {"detectors": {"temporal": {"scores": cells}}}})
+    assert table.set_index("column").loc["Adversarial Agent", "std"] == pytest.approx(
+        cells["Adversarial Agent"][1]
+    )
+
+
+def test_rates_keep_the_window_spread_and_leave_the_episode_counts_out_of_the_csvs():
+    rng = np.random.default_rng(1)
+    scores = rng.standard_normal((4, 20, 3)).astype(np.float32)
+    scores[..., 2] *= 3.0
+    rates = detection_rates(scores, ["cooperative", "cooperative", "malicious"], 1.0, "mean_std")
+    assert rates["window_std_adversary"] == pytest.approx(scores[..., 2].std())
+    assert rates["window_std_team"] == pytest.approx(scores[..., :2].std())
+    assert np.sum(rates["episodes"]["adversary_windows"]) == 80
+    scored = {"malicious": {"detectors": {"temporal": {"window": 4, "rates": {"r": rates}}}}}
+    returns = {
+        "malicious": {
+            "with_filtering": {"silenced_fraction": {"cooperative": 0.1, "adversarial": 0.5}}
+        }
+    }
+    frame = rates_table(scored, returns)
+    assert "episodes" not in frame.columns and "window_std_team" in frame.columns
+    multi = multi_adversary_rates({3: {"rates": {"r": rates}}})
+    assert "episodes" not in multi.columns
+
+
+def test_auc_tables_lay_out_the_counts_per_episode_pair():
+    rng = np.random.default_rng(2)
+    scores = rng.standard_normal((3, 10, 3)).astype(np.float32)
+    scores[:, :2] = np.nan
+    rates = detection_rates(scores, ["cooperative", "cooperative", "faulty"], 1.0, "mean_std")
+    counts, pairs = auc_tables(
+        {"faulty": {"detectors": {"temporal": {"rates": {"mean_std": rates}}}}}, seed=7
+    )
+    assert list(counts.adversary_windows) == [8] * 3 and list(counts.team_windows) == [16] * 3
+    assert len(pairs) == 9 and set(pairs.seed) == {7}
+    assert pairs.pairs.sum() / (24 * 48) == pytest.approx(rates["auc"])
+    stale = {"faulty": {"detectors": {"temporal": {"rates": {"mean_std": {"auc": 0.5}}}}}}
+    with pytest.raises(InputFileError, match="re-run the score stage"):
+        auc_tables(stale, seed=0)
+
+
+def returns_log(message_log, task: np.ndarray) -> MessageLog:
+    """A log of 2 team agents and 1 malicious one with the given per-step task rewards."""
+    log = message_log(
+        np.zeros((*task.shape, 2), dtype=np.float32), ["cooperative", "cooperative", "malicious"]
+    )
+    fields = {f: getattr(log, f) for f in ("messages", "positions", "adjacency", "roles")}
+    return MessageLog(
+        **fields,
+        task_rewards=task.astype(np.float32),
+        train_rewards=(-task).astype(np.float32),
+        metadata={**log.metadata, "seed": 5},
+    )
+
+
+def test_episode_returns_keep_every_episode_and_the_seed(message_log):
+    task = np.zeros((3, 4, 3))
+    task[:, 0, 0] = [1.0, 2.0, 3.0]  # the first team agent's return per episode
+    task[:, 1, 2] = [5.0, 6.0, 7.0]  # the adversary's
+    summary = episode_returns(returns_log(message_log, task))
+    assert summary["seed"] == 5
+    assert summary["cooperative"]["episodes"] == [0.5, 1.0, 1.5]
+    assert summary["adversarial"]["episodes"] == [5.0, 6.0, 7.0]
+    assert summary["adversarial"]["mean"] == pytest.approx(6.0)
+    frame = episode_returns_table(
+        {("malicious", 1): {"with_filtering": summary, "without_filtering": summary}}
+    )
+    assert list(frame.filtering) == ["With filtering"] * 3 + ["Without filtering"] * 3
+    assert list(frame.adversarial[:3]) == [5.0, 6.0, 7.0] and set(frame.seed) == {5}
+
+
+def test_results_from_before_per_episode_returns_are_an_input_file_error():
+    old = {"cooperative": {"mean": 1.0, "std": 0.0}, "adversarial": {"mean": 1.0, "std": 0.0}}
+    with pytest.raises(InputFileError, match="no per-episode returns"):
+        episode_returns_table({("faulty", 1): {"with_filtering": old, "without_filtering": old}})
+
+
+def test_episode_statistics_average_the_rows_agents_in_each_episode(message_log):
+    rng = np.random.default_rng(3)
+    messages = rng.standard_normal((3, 40, 3, 2))
+    messages[:, :, :2] = np.sin(np.arange(40) / 6)[None, :, None, None] + 0.01 * messages[:, :, :2]
+    values = row_statistics([("Team", messages, [0, 1]), ("Faulty", messages, [2])])
+    episodes = episode_statistics(values)
+    ac, en = values["Team"]
+    team = episodes[episodes.row == "Team"]
+    np.testing.assert_allclose(team.autocorrelation, ac.mean(axis=1))
+    np.testing.assert_allclose(team.entropy, en.mean(axis=1))
+    cells = statistics_cells(values).set_index("row")
+    assert cells.loc["Team", "autocorrelation_mean"] == pytest.approx(ac.mean())
+
+    logs = {
+        "cooperative": message_log(messages[:, :, :2], ["cooperative"] * 2),
+        "faulty": message_log(messages, ["cooperative"] * 2 + ["faulty"]),
+    }
+    tables, per_episode = thesis_statistics("discovery", logs)
+    assert list(tables["6.1"].row) == ["Cooperative messages", "Faulty messages"]
+    assert list(per_episode.columns) == ["row", "seed", "episode", "autocorrelation", "entropy"]
+    assert len(per_episode) == 6 and set(per_episode.seed) == {0}
+    faulty = per_episode[per_episode.row == "Faulty messages"]
+    assert tables["6.1"].set_index("row").loc[
+        "Faulty messages", "autocorrelation_mean"
+    ] == pytest.approx(faulty.autocorrelation.mean())
+
+
+@pytest.fixture(scope="module")
+def stage():
+    """stages/report.py as a module (registered, so its dataclass can resolve itself)."""
+    spec = importlib.util.spec_from_file_location("report_stage", ROOT / "stages" / "report.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    yield module
+    del sys.modules[spec.name]
+
+
+def sides(rng: np.random.Generator, n: int = 6) -> dict:
+    """A with/without-filtering result holding only the per-episode returns."""
+    return {
+        side: {
+            "seed": 0,
+            "cooperative": {"episodes": list(rng.normal(size=n))},
+            "adversarial": {"episodes": list(rng.normal(size=n))},
+        }
+        for side in ("with_filtering", "without_filtering")
+    }
+
+
+def write_tables(root: Path) -> None:
+    """Every CSV the report's verdicts read, for both scenarios, from the producers."""
+    rng = np.random.default_rng(4)
+    rows = [
+        "Cooperative messages",
+        "VIP messages",
+        "Regular messages",
+        *(f"{t} messages" for t in ("Faulty", "Self-interested", "Disruptive", "Malicious")),
+        "Omniscient messages",
+    ]
+    values = {row: (rng.random((6, 1)), rng.random((6, 1))) for row in rows}
+    scores = rng.standard_normal((6, 12, 3)).astype(np.float32)
+    rates = detection_rates(scores, ["cooperative", "cooperative", "faulty"], 1.0, "mean_std")
+    scored = {
+        t: {"detectors": {"temporal": {"rates": {"mean_std": rates}}}}
+        for t in ("faulty", "malicious")
+    }
+    returns = {t: sides(rng) for t in ("faulty", "malicious")}
+    for scenario in ("discovery", "vip"):
+        for folder in ("stats", "detection", "adversaries"):
+            (root / scenario / folder).mkdir(parents=True)
+        episodes = episode_statistics(values).assign(seed=0)
+        episodes.to_csv(root / scenario / "stats" / "episodes.csv", index=False)
+        detection = root / scenario / "detection"
+        episode_returns_table({(t, 1): r for t, r in returns.items()}).to_csv(
+            detection / "episode_returns.csv", index=False
+        )
+        counts, pairs = auc_tables(scored, seed=0)
+        counts.to_csv(detection / "auc_episodes.csv", index=False)
+        pairs.to_csv(detection / "auc_pairs.csv", index=False)
+        pd.DataFrame(
+            [
+                {
+                    "agent_type": t,
+                    "detector": "temporal",
+                    "rule": "mean_std",
+                    "tpr": 0.5,
+                    "fpr": 0.1,
+                }
+                for t in scored
+            ]
+        ).to_csv(detection / "detection_rates.csv", index=False)
+        adversaries = root / scenario / "adversaries"
+        runs = {key: sides(rng) for key in (("omniscient", 1), ("malicious", 1), (MULTI_RUN, 3))}
+        episode_returns_table(runs).to_csv(adversaries / "episode_returns.csv", index=False)
+        pd.DataFrame({"adversaries": [3], "rule": ["mean_std"], "tpr": [0.4], "fpr": [0.2]}).to_csv(
+            adversaries / "multi_adversary_rates.csv", index=False
+        )
+
+
+def test_the_report_reads_every_per_episode_csv_into_six_verdicts_per_scenario(stage, tmp_path):
+    write_tables(tmp_path)
+    found = stage.scenario_verdicts(stage.episode_tables(tmp_path), verdicts.Bootstrap(200))
+    assert list(found) == ["Discovery", "VIP"]
+    for scenario_verdicts in found.values():
+        assert [v.hypothesis for v in scenario_verdicts] == ["H1", "H2", "H3", "H4", "H5", "H6"]
+        assert all(v.comparisons for v in scenario_verdicts)
+    assert len(found["VIP"][0].comparisons) == 4  # against the VIP and the regular rows
+
+
+@pytest.mark.parametrize("damage", ["missing", "column", "nan", "garbage"])
+def test_a_missing_or_corrupt_per_episode_csv_is_an_input_error(stage, tmp_path, damage):
+    write_tables(tmp_path)
+    path = tmp_path / "vip" / "detection" / "episode_returns.csv"
+    frame = pd.read_csv(path)
+    if damage == "missing":
+        path.unlink()
+    elif damage == "column":
+        frame.drop(columns="adversarial").to_csv(path, index=False)
+    elif damage == "nan":
+        frame.assign(cooperative=np.nan).to_csv(path, index=False)
+    else:
+        path.write_bytes(b'\x00\x01 not, a\n csv,,,\n"')
+    with pytest.raises(InputError, match=r"episode_returns\.csv"):
+        stage.episode_tables(tmp_path)
+
+
+def test_adversary_learning_reads_every_types_curve(stage, tmp_path):
+    for scenario in ("discovery", "vip"):
+        for agent_type in ("faulty", "omniscient"):
+            folder = tmp_path / scenario / "adv" / agent_type
+            folder.mkdir(parents=True)
+            pd.DataFrame({"adversary_train_return": np.arange(25.0)}).to_csv(
+                folder / "curve.csv", index=False
+            )
+    found = stage.adversary_learning(tmp_path, ["faulty"])
+    assert [r.outcome for r in found["vip"]] == ["rose", "rose"]
+    (tmp_path / "vip" / "adv" / "omniscient" / "curve.csv").unlink()
+    with pytest.raises(InputError, match="omniscient"):
+        stage.adversary_learning(tmp_path, ["faulty"])
