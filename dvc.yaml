@@ -228,6 +228,7 @@ stages:
       - stages/filtered_rollouts.py
       - src/advcomm/comms
       - src/advcomm/rollouts
+      - src/advcomm/evaluation
       - data/${item.scenario}/adv/${item.agent_type}/policy.pt
       - data/${item.scenario}/detector
       - data/${item.scenario}/messages/${item.agent_type}.npz
@@ -259,6 +260,7 @@ stages:
         - data/${item}/rollouts/disruptive.json
         - data/${item}/rollouts/malicious.json
       params:
+        - seed
         - agents.types
       outs:
         - reports/tables/${item}/detection:
@@ -275,6 +277,7 @@ stages:
         - stages/multi_adversary.py
         - src/advcomm/rollouts
         - src/advcomm/comms
+        - src/advcomm/evaluation
         - data/${item}/adv/malicious/policy.pt
         - data/${item}/detector
       params:
@@ -332,7 +335,12 @@ stages:
     params:
       - seed
       - device
+      - agents.types
     outs:
+      - reports/tables/learning_discovery.csv:
+          cache: false
+      - reports/tables/learning_vip.csv:
+          cache: false
       - reports/tables/table_6.1.csv:
           cache: false
       - reports/tables/table_6.1.md:
