@@ -14,12 +14,12 @@ import numpy as np
 import pandas as pd
 
 from advcomm.cli import InputError, load_params, run
+from advcomm.devices import resolve_device
 from advcomm.report import verdicts
 from advcomm.report.document import report_markdown
 from advcomm.report.figures import FIGURES, plot_figure
 from advcomm.report.tables import SOURCES, load_ours, load_reference, side_by_side, to_markdown
 from advcomm.tracking import EXPERIMENT, git_commit, stage_run, tracking_uri
-from advcomm.training.experiment import resolve_device
 
 
 def long_tables(tables_root: Path) -> dict[str, pd.DataFrame]:

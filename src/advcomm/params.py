@@ -18,12 +18,19 @@ from pydantic import (
     PositiveFloat,
     PositiveInt,
     ValidationError,
+    field_validator,
 )
 
-from advcomm.agents import AGENT_TYPES
-from advcomm.detection import DETECTORS
-from advcomm.scenarios import SCENARIOS
+from advcomm.registries import AGENT_TYPES, DETECTORS, SCENARIOS, LazyRegistry
 from advcomm.validation import first_error
+
+
+def _registered(registry: LazyRegistry, name: str) -> str:
+    """Checked against the registry when params are validated, not frozen at import, so
+    an entry an extension adds is accepted."""
+    if name not in registry:
+        raise ValueError(f"unknown {registry.kind}; known: {', '.join(sorted(registry))}")
+    return name
 
 
 class ParamsError(ValueError):
@@ -95,13 +102,13 @@ class FaultyParams(Section):
 class AgentsParams(Section):
     """Non-cooperative agent types trained by ``train_adversary`` and their settings."""
 
-    types: list[Literal[tuple(sorted(AGENT_TYPES))]] = [  # type: ignore[valid-type]
-        "faulty",
-        "self_interested",
-        "disruptive",
-        "malicious",
-    ]
+    types: list[str] = ["faulty", "self_interested", "disruptive", "malicious"]
     faulty: FaultyParams = FaultyParams()
+
+    @field_validator("types")
+    @classmethod
+    def _known_types(cls, types: list[str]) -> list[str]:
+        return [_registered(AGENT_TYPES, name) for name in types]
 
     def params_of(self, agent_type: str) -> dict[str, Any]:
         """Constructor params of an agent type's transform."""
@@ -133,7 +140,7 @@ class FilterParams(Section):
 class DetectionParams(Section):
     """Stages ``train_detector``, ``score``, ``filtered_rollouts`` (thesis H3, H4)."""
 
-    detector: Literal[tuple(sorted(DETECTORS))] = "dominant"  # type: ignore[valid-type]
+    detector: str = "dominant"
     window: PositiveInt = 10
     use_delta: bool = True
     epochs: PositiveInt = 50
@@ -141,6 +148,11 @@ class DetectionParams(Section):
     batch_size: PositiveInt = 64
     options: dict[str, Any] = {}  # the detector's own settings, e.g. hid_dim
     filter: FilterParams = FilterParams()
+
+    @field_validator("detector")
+    @classmethod
+    def _known_detector(cls, name: str) -> str:
+        return _registered(DETECTORS, name)
 
     def detector_params(self, **overrides: Any) -> dict[str, Any]:
         """Constructor params of the detector (``make_detector`` rejects unknown ones)."""

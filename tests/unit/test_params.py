@@ -1,6 +1,8 @@
 """params.yaml validation: every mistake is named by key and value."""
 
 import copy
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -72,3 +74,40 @@ def test_cross_field_rule_names_the_key(thesis_params):
     raw["scenarios"]["discovery"]["task"]["agents_per_target"] = 9
     with pytest.raises(ParamsError, match=r"agents_per_target=9"):
         parse_params(raw)
+
+
+def test_names_are_checked_against_the_registries_when_validating(thesis_params):
+    from advcomm.registries import AGENT_TYPES, DETECTORS
+
+    raw = copy.deepcopy(thesis_params)
+    raw["detection"]["detector"] = "planted"
+    raw["agents"]["types"] = ["faulty", "planted"]
+    with pytest.raises(ParamsError, match=r"invalid agents\.types=\['faulty', 'planted'\]"):
+        parse_params(raw)
+    AGENT_TYPES["planted"] = "advcomm.agents.rewards:Malicious"
+    with pytest.raises(ParamsError, match=r"invalid detection\.detector='planted'"):
+        parse_params(raw)
+    DETECTORS["planted"] = "advcomm.detection.zscore:ZScoreDetector"
+    try:
+        params = parse_params(raw)  # an entry added after import is accepted
+    finally:
+        AGENT_TYPES.pop("planted")
+        DETECTORS.pop("planted", None)
+    assert params.detection.detector == "planted"
+    assert params.agents.types == ["faulty", "planted"]
+
+
+def test_table_and_report_stages_import_no_simulator_or_learning_stack():
+    """Stages that only read and write tables start at once: no torch, VMAS, TorchRL or
+    PyGOD behind params validation, the table builders or the report."""
+    script = (
+        "import sys\n"
+        "import advcomm.cli, advcomm.evaluation.tables, advcomm.stats.tables\n"
+        "import advcomm.report.tables, advcomm.report.verdicts, advcomm.devices\n"
+        "heavy = ('torch', 'vmas', 'torchrl', 'pygod', 'benchmarl', 'tensordict')\n"
+        "print(','.join(m for m in heavy if m in sys.modules))\n"
+    )
+    loaded = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, check=True
+    ).stdout.strip()
+    assert loaded == ""

@@ -22,6 +22,7 @@ from torch import Tensor
 
 from advcomm.detection.graphs import _as_tensor, check_windows, sliding_windows
 from advcomm.messages.schema import MessageLog
+from advcomm.registries import DETECTORS
 from advcomm.validation import InputFileError
 
 FILE_FORMAT = "advcomm-detector"
@@ -258,8 +259,6 @@ class TemporalDetector(abc.ABC):
         """Rebuild a saved detector. ``TemporalDetector.load`` picks the class from the file;
         a subclass's ``load`` also checks the file holds that kind. ``device`` overrides
         the saved one. Raises :class:`DetectorFileError` for a missing or corrupt file."""
-        from advcomm.detection.detectors import DETECTORS
-
         path = Path(path)
         if not path.is_file():
             raise DetectorFileError(f"{path}: no such detector file")

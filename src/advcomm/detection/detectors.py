@@ -17,17 +17,7 @@ from advcomm.detection.gnn import (
     OCGNNDetector,
 )
 from advcomm.detection.zscore import ZScoreDetector
-
-DETECTORS: dict[str, type[TemporalDetector]] = {
-    cls.name: cls
-    for cls in (
-        DominantDetector,
-        AnomalyDAEDetector,
-        CoLADetector,
-        OCGNNDetector,
-        ZScoreDetector,
-    )
-}
+from advcomm.registries import DETECTORS
 
 
 def make_detector(name: str, **params: Any) -> TemporalDetector:
@@ -35,9 +25,7 @@ def make_detector(name: str, **params: Any) -> TemporalDetector:
 
     Raises ValueError for an unknown name or a parameter the detector does not take.
     """
-    if name not in DETECTORS:
-        raise ValueError(f"unknown detector {name!r}; known: {', '.join(sorted(DETECTORS))}")
-    cls = DETECTORS[name]
+    cls = DETECTORS.require(name)
     accepted = cls.param_names()
     unknown = sorted(set(params) - set(accepted))
     if unknown:

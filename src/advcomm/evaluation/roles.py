@@ -6,7 +6,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from advcomm.scenarios.base import COOPERATIVE, REGULAR, VIP
+from advcomm.roles import COOPERATIVE, REGULAR, VIP
 
 TEAM_ROLES = frozenset({COOPERATIVE, VIP, REGULAR})
 

@@ -24,7 +24,7 @@ from matplotlib.patches import Circle
 
 from advcomm.evaluation.roles import is_adversary
 from advcomm.messages import MessageLog
-from advcomm.scenarios.base import VIP
+from advcomm.roles import VIP
 
 COLORS = {"team": "tab:blue", "vip": "gold", "adversary": "tab:red"}
 

@@ -9,9 +9,9 @@ import torch
 
 from advcomm.messages import MessageLog
 from advcomm.params import Params
+from advcomm.roles import ADVERSARY
 from advcomm.rollouts.actor import ippo_actor, role_policy
 from advcomm.rollouts.collect import make_env, record_rollouts
-from advcomm.scenarios.base import ADVERSARY
 from advcomm.training.policy_file import load_policy
 from advcomm.training.stage import adversary_template
 

@@ -20,12 +20,8 @@ from vmas.simulator.scenario import BaseScenario
 from vmas.simulator.sensors import Lidar
 from vmas.simulator.utils import Color, ScenarioUtils
 
+from advcomm.roles import ADVERSARY, COOPERATIVE, REGULAR, VIP
 from advcomm.validation import first_error
-
-COOPERATIVE = "cooperative"
-VIP = "vip"
-REGULAR = "regular"
-ADVERSARY = "adversary"
 
 ROLE_COLORS: dict[str, tuple[float, float, float]] = {
     COOPERATIVE: Color.BLUE.value,
