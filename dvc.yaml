@@ -308,12 +308,14 @@ stages:
   report:
     cmd: >-
       python stages/report.py --tables reports/tables --data data
-      --reference reference/thesis_tables.csv --out reports
+      --reference reference/thesis_tables.csv --thesis-verdicts reference/thesis_verdicts.csv
+      --out reports
     deps:
       - stages/report.py
       - src/advcomm/report
       - src/advcomm/evaluation
       - reference/thesis_tables.csv
+      - reference/thesis_verdicts.csv
       - reports/tables/discovery/stats
       - reports/tables/discovery/detection
       - reports/tables/discovery/adversaries
@@ -337,6 +339,8 @@ stages:
       - device
       - agents.types
     outs:
+      - reports/tables/verdicts.csv:
+          cache: false
       - reports/tables/learning_discovery.csv:
           cache: false
       - reports/tables/learning_vip.csv:

@@ -16,7 +16,7 @@ import pandas as pd
 from advcomm.cli import InputError, load_params, run
 from advcomm.devices import resolve_device
 from advcomm.report import verdicts
-from advcomm.report.document import report_markdown
+from advcomm.report.document import agreement_table, report_markdown
 from advcomm.report.figures import FIGURES, plot_figure
 from advcomm.report.tables import SOURCES, load_ours, load_reference, side_by_side, to_markdown
 from advcomm.tracking import EXPERIMENT, git_commit, stage_run, tracking_uri
@@ -182,12 +182,16 @@ def main() -> None:
     parser.add_argument("--tables", type=Path, required=True, help="reports/tables")
     parser.add_argument("--data", type=Path, required=True, help="data (training curves)")
     parser.add_argument("--reference", type=Path, required=True)
+    parser.add_argument(
+        "--thesis-verdicts", type=Path, required=True, help="reference/thesis_verdicts.csv"
+    )
     parser.add_argument("--out", type=Path, required=True, help="reports folder")
     args = parser.parse_args()
     params = load_params(args.params)
     if not args.reference.is_file():
         raise InputError(f"reference tables not found: {args.reference}")
     reference = load_reference(args.reference)
+    thesis_verdicts = read_table(args.thesis_verdicts, ("scenario", "hypothesis", "outcome"))
     ours = long_tables(args.tables)
     episodes = episode_tables(args.tables)
     learning = adversary_learning(args.data, params.agents.types)
@@ -219,14 +223,19 @@ def main() -> None:
         verdicts.learning_table(results).to_csv(
             args.out / "tables" / f"learning_{scenario}.csv", index=False
         )
+    found = scenario_verdicts(episodes, bootstrap)
+    titles = {scenario: team.title for scenario, team in TEAMS.items()}
+    agreement = agreement_table(found, thesis_verdicts, titles)
+    agreement.to_csv(args.out / "tables" / "verdicts.csv", index=False)
     document = report_markdown(
         markdown,
         list(FIGURES),
-        scenario_verdicts(episodes, bootstrap),
+        found,
         bootstrap,
         {TEAMS[scenario].title: results for scenario, results in learning.items()},
         provenance,
         times,
+        agreement,
     )
     (args.out / "REPORT.md").write_text(document)
     with stage_run(uri, "report", {"params_hash": params.digest()}, {}, run_name="report") as r:

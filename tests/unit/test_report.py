@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 
 from advcomm.report import verdicts
-from advcomm.report.document import report_markdown
+from advcomm.report.document import agreement_table, report_markdown
 from advcomm.report.tables import side_by_side, to_markdown
 
 REFERENCE = pd.DataFrame(
@@ -57,6 +57,30 @@ def test_markdown_labels_ours_and_the_thesis():
     assert "| Faulty messages | 0.1 ± 0.1 | 0.47 ± 0.04 |" in text
 
 
+THESIS_VERDICTS = pd.DataFrame(
+    {
+        "scenario": ["discovery"],
+        "hypothesis": ["H3"],
+        "outcome": ["contradicted"],
+        "evidence": ["x"],
+    }
+)
+
+
+def test_agreement_compares_outcomes_and_marks_what_the_thesis_lacks():
+    supported = verdicts.Verdict(
+        "H3", "c", "r", (verdicts.Comparison("AUC", 0.9, 0.85, 0.95, ">", 0.5, 0.95),)
+    )
+    missing = verdicts.Verdict(
+        "H7", "c", "r", (verdicts.Comparison("AUC", 0.4, 0.35, 0.45, ">", 0.5, 0.95),)
+    )
+    thesis = THESIS_VERDICTS.assign(outcome=["supported"])
+    table = agreement_table({"Discovery": [supported, missing]}, thesis, {"discovery": "Discovery"})
+    assert table.agree.tolist() == [True, False]
+    assert table.thesis.tolist() == ["supported", "not in the thesis"]
+    assert table.ours.tolist() == ["supported", "contradicted"]
+
+
 def test_report_states_the_bootstrap_every_verdict_and_whether_adversaries_learned():
     comparison = verdicts.Comparison("AUC", 0.9, 0.85, 0.95, ">", 0.5, 0.95)
     verdict = verdicts.Verdict("H3", "scores separate", "AUC above 0.5.", (comparison,))
@@ -70,7 +94,10 @@ def test_report_states_the_bootstrap_every_verdict_and_whether_adversaries_learn
         {"Discovery": [learned]},
         {"git commit": "abc"},
         {"report": 1.0},
+        agreement_table({"Discovery": [verdict]}, THESIS_VERDICTS, {"discovery": "Discovery"}),
     )
+    assert "| discovery | H3 | supported | contradicted | no |" in text
+    assert "0 of 1 verdicts agree with the thesis." in text
     assert "95% percentile bootstrap interval over episodes (2000 resamples, seed 3" in text
     assert "- **H3** (scores separate): **supported**\n  - Rule: AUC above 0.5." in text
     assert "AUC = 0.9, 95% interval [0.85, 0.95], claim > 0.5: supported" in text

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
+import pandas as pd
+
 from advcomm.report.verdicts import Bootstrap, Learning, Verdict
 
 HYPOTHESES = {
@@ -24,6 +26,7 @@ def report_markdown(
     learning: Mapping[str, Sequence[Learning]],
     provenance: Mapping[str, str],
     stage_times: Mapping[str, float],
+    agreement: pd.DataFrame,
 ) -> str:
     lines = [
         "# advcomm report",
@@ -51,6 +54,11 @@ def report_markdown(
         "verdict is supported if all its comparisons are, contradicted if any is, and "
         "inconclusive otherwise.",
         "",
+        "Ours beside what the thesis found (its own reading of its own numbers, from "
+        "reference/thesis_verdicts.csv):",
+        "",
+        agreement_markdown(agreement),
+        "",
     ]
     for scenario, found in verdicts.items():
         lines += [f"### {scenario}", "", *[v.markdown() for v in found], ""]
@@ -65,6 +73,41 @@ def report_markdown(
     lines += ["## Figures", ""]
     lines += [f"![Figure {f}](figures/figure_{f}.png)" for f in figures]
     return "\n".join(lines) + "\n"
+
+
+def agreement_table(
+    verdicts: Mapping[str, Sequence[Verdict]], thesis: pd.DataFrame, titles: Mapping[str, str]
+) -> pd.DataFrame:
+    """One row per scenario and hypothesis: our outcome, the thesis's, whether they agree.
+    ``titles`` maps the thesis file's scenario keys to the verdicts' scenario titles."""
+    rows = []
+    for key, title in titles.items():
+        for verdict in verdicts[title]:
+            found = thesis[(thesis.scenario == key) & (thesis.hypothesis == verdict.hypothesis)]
+            theirs = found.outcome.iloc[0] if len(found) else "not in the thesis"
+            rows.append(
+                {
+                    "scenario": key,
+                    "hypothesis": verdict.hypothesis,
+                    "ours": verdict.outcome,
+                    "thesis": theirs,
+                    "agree": verdict.outcome == theirs,
+                    "thesis_evidence": found.evidence.iloc[0] if len(found) else "",
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def agreement_markdown(agreement: pd.DataFrame) -> str:
+    lines = ["| scenario | hypothesis | ours | thesis | agree |", "|---|---|---|---|---|"]
+    lines += [
+        f"| {r.scenario} | {r.hypothesis} | {r.ours} | {r.thesis} | {'yes' if r.agree else 'no'} |"
+        for r in agreement.itertuples()
+    ]
+    lines.append(
+        f"\n{int(agreement.agree.sum())} of {len(agreement)} verdicts agree with the thesis."
+    )
+    return "\n".join(lines)
 
 
 def learning_markdown(learning: Mapping[str, Sequence[Learning]]) -> list[str]:
