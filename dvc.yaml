@@ -1,5 +1,5 @@
 # The advcomm pipeline. Paths reach stages only through their cmd; params.yaml holds
-# every value. Stages are added per hypothesis (see README and DESIGN in docs/).
+# every value. Stages are added per hypothesis (see README and docs/architecture.md).
 stages:
   random_baseline:
     foreach: [discovery, vip]

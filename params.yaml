@@ -38,7 +38,7 @@ scenarios:
       projectile_max_reward: 10
       shared_reward: false
 
-check:                # stage check_scenarios: random-policy baseline of each scenario
+check:                # stage random_baseline: random-policy baseline of each scenario
   episodes: 2
 
 model:                # the role-aware message-passing policy (Table B)

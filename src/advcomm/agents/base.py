@@ -5,7 +5,7 @@ the agents listed as ``adversaries``; ``cooperative`` are the agents whose task 
 disruptive and malicious agents work against (default: every other agent). Every type,
 the cooperative one included, copies the environment's reward to ``("agents",
 "task_reward")`` before rewriting ``("agents", "reward")``, so reports read one key
-whatever the type (``DESIGN.md`` §3, "Reported returns").
+whatever the type (``docs/architecture.md``, "Reported returns").
 
 ``task_reward`` is declared in the observation spec (as TorchRL's ``RewardSum`` declares
 ``episode_reward``), not in the reward spec: a second reward key would make

@@ -3,7 +3,7 @@
 Both statistics reduce the **last** axis (time) and are vectorised over every other axis,
 so ``[..., T]`` in gives ``[...]`` out. :func:`series_statistic` turns a message log
 ``[episodes, steps, agents, dims]`` into one value per (episode, agent), averaged over the
-message dimensions (DESIGN.md section 3, "Statistics").
+message dimensions (docs/architecture.md, "Statistics").
 
 Defined values (no NaN from well-formed input):
 
