@@ -1,7 +1,8 @@
 """Stage train_omniscient: the malicious adversary trained further against the filter.
 
 The online filter runs inside the training rollouts, with the cooperative team and the
-detector frozen, so the adversary can learn to avoid detection (thesis 5.2, H5).
+detector frozen, so the adversary can learn to avoid detection (thesis 5.2, H5). It scores
+each collected step once; PPO replays the steps with the flags they were collected under.
 """
 
 from __future__ import annotations

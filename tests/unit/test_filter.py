@@ -76,6 +76,30 @@ def test_filter_silences_the_outlier_once_a_full_window_exists():
     assert not early.any()
 
 
+class CountingScorer(NormScorer):
+    def __init__(self):
+        self.calls = 0
+
+    def score_windows(self, messages, adjacency):
+        self.calls += 1
+        return super().score_windows(messages, adjacency)
+
+
+def test_filter_runs_no_detector_until_some_env_has_a_full_window():
+    scorer = CountingScorer()
+    flt = MessageFilter(scorer, comms_range=1.0)
+    messages = torch.ones(2, 4, 5)
+    messages[:, 3] *= 10
+    past = (torch.ones(2, 4, 2, 5), torch.zeros(2, 4, 2, 2))
+    early = torch.ones(2, 4, 1, dtype=torch.long)  # W-2 steps so far in both envs
+    assert not flt(messages, torch.zeros(2, 4, 2), *past, early).any()
+    assert scorer.calls == 0
+    one_full = torch.tensor([2, 1]).reshape(2, 1, 1).expand(2, 4, 1)
+    silenced = flt(messages, torch.zeros(2, 4, 2), *past, one_full)
+    assert scorer.calls == 1
+    assert silenced.tolist() == [[False, False, False, True], [False] * 4]
+
+
 def test_message_history_rolls_and_resets():
     env = TransformedEnv(
         VmasEnv(

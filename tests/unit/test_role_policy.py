@@ -13,6 +13,8 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Composite, Unbounded
 
 from advcomm import keys
+from advcomm.comms.filter import SILENCED
+from advcomm.detection import make_detector
 from advcomm.models.role_policy import ADVERSARY, RolePolicy, RolePolicyConfig
 from advcomm.training.task import AdvcommTask, scenario_roles
 
@@ -418,6 +420,65 @@ def test_forward_under_vmap_matches_batched_call():
         obs.unsqueeze(1).expand(6, 2, 4, OBS_DIM), pos.unsqueeze(1).expand(6, 2, 4, 2)
     )
     torch.testing.assert_close(logits_t[0], batched.get(LOGITS))
+
+
+# ---- the online filter --------------------------------------------------------------
+
+FILTER_WINDOW = 3
+
+
+def filtered_model(tmp_path, roles=("cooperative", "cooperative", "adversary")) -> RolePolicy:
+    """A policy whose filter is a z-score detector fitted on smooth synthetic messages."""
+    walk = torch.cumsum(0.01 * torch.randn(3, 20, len(roles), MESSAGE_DIM), dim=1)
+    adjacency = ~torch.eye(len(roles), dtype=torch.bool).expand(3, 20, -1, -1)
+    detector = make_detector("zscore", window=FILTER_WINDOW).fit(walk, adjacency)
+    detector.save(tmp_path / "detector.pt")
+    spec = {"detector": str(tmp_path / "detector.pt"), "threshold_std": 0.5}
+    return make_model(roles, message_filter=spec, comms_range=10.0)
+
+
+def filter_td(n: int, lead=(4,)) -> TensorDict:
+    """Everyone in range, with a full window of random past messages."""
+    g = torch.Generator().manual_seed(5)
+    td = make_td(random_obs(n, lead), torch.rand(*lead, n, 2, generator=g))
+    depth = FILTER_WINDOW - 1
+    td.set(keys.HISTORY_MESSAGES, torch.randn(*lead, n, depth, MESSAGE_DIM, generator=g))
+    td.set(keys.HISTORY_POS, torch.rand(*lead, n, depth, 2, generator=g))
+    td.set(keys.HISTORY_LEN, torch.full((*lead, n, 1), depth))
+    return td
+
+
+def test_acting_runs_the_filter_even_with_the_last_steps_flags_present(tmp_path):
+    # TorchRL carries the previous step's root keys, FILTERED included, into the next
+    # step's input: they must not stand in for this step's flags
+    model = filtered_model(tmp_path)
+    fresh = model(filter_td(3))
+    assert fresh.get(keys.FILTERED).any() and not fresh.get(keys.FILTERED).all()
+    stale = filter_td(3)
+    stale.set(keys.FILTERED, ~fresh.get(keys.FILTERED))
+    out = model(stale)
+    assert torch.equal(out.get(keys.FILTERED), fresh.get(keys.FILTERED))
+    torch.testing.assert_close(out.get(LOGITS), fresh.get(LOGITS))
+
+
+def test_a_recorded_step_is_replayed_with_its_flags_without_the_detector(tmp_path, monkeypatch):
+    model = filtered_model(tmp_path)
+
+    def refuse(*_):
+        raise AssertionError("the detector ran on a recorded step")
+
+    monkeypatch.setattr(model.message_filter.detector, "score_windows", refuse)
+    td = filter_td(3)
+    everyone = torch.zeros(4, 3, dtype=torch.bool)
+    # nobody silenced: what the same weights compute without a filter
+    heard = model(filter_td(3).set(SILENCED, everyone))
+    unfiltered = make_model(comms_range=10.0)  # the same weights (same seed)
+    torch.testing.assert_close(heard.get(LOGITS), unfiltered(td).get(LOGITS))
+    # everyone silenced: nobody hears anything, as when all are out of range
+    silent = model(filter_td(3).set(SILENCED, ~everyone))
+    alone = make_td(td.get(keys.OBS), far_apart(3).expand(4, 3, 2))
+    torch.testing.assert_close(silent.get(LOGITS), make_model()(alone).get(LOGITS))
+    assert torch.equal(silent.get(keys.FILTERED), ~everyone)
 
 
 # ---- BenchMARL integration ----------------------------------------------------------

@@ -15,10 +15,17 @@ from typing import Literal, Protocol
 import torch
 from torch import Tensor, nn
 
+from advcomm import keys
 from advcomm.comms.graph import comms_adjacency
 
 Rule = Literal["mean_std", "median_mad"]
 MAD_TO_STD = 1.4826  # MAD of a normal distribution times this is its std
+
+# Who was silenced at a recorded step, bool [..., A]: a copy of ``keys.FILTERED`` that
+# only training batches hold. The policy acts on these flags instead of scoring again; it
+# is not ``keys.FILTERED`` itself because TorchRL carries the last step's root keys into
+# the next step's input, so while acting that key holds the previous step's flags.
+SILENCED = (keys.GROUP, "silenced")
 
 
 class WindowScorer(Protocol):
@@ -66,7 +73,8 @@ class MessageFilter(nn.Module):
     """Scores the window ending now and returns who is silenced, bool [..., A].
 
     Agents are never silenced before a full window exists (the first W-1 steps of an
-    episode): the detector was trained on full windows only.
+    episode): the detector was trained on full windows only, and it is not run at all
+    while no environment has one.
     """
 
     def __init__(
@@ -94,15 +102,18 @@ class MessageFilter(nn.Module):
         history_len: Tensor,
     ) -> Tensor:
         """messages [..., A, D], pos [..., A, 2], past_* [..., A, W-1, ·], len [..., A, 1]."""
-        lead = messages.shape[:-2]
+        lead, (n_agents, dim) = messages.shape[:-2], messages.shape[-2:]
+        width = past_messages.shape[-2] + 1
+        full = history_len.reshape(-1, n_agents) >= width - 1
+        if not full.any():  # the first W-1 steps of every episode: nobody can be silenced
+            return full.reshape(*lead, n_agents)
         window_messages = torch.cat([past_messages, messages.unsqueeze(-2)], dim=-2)
         window_pos = torch.cat([past_pos, pos.unsqueeze(-2)], dim=-2)
-        n_agents, width = window_messages.shape[-3], window_messages.shape[-2]
         # [..., A, W, ·] -> [N, W, A, ·]
-        flat_messages = window_messages.reshape(-1, n_agents, width, messages.shape[-1])
+        flat_messages = window_messages.reshape(-1, n_agents, width, dim)
         flat_pos = window_pos.reshape(-1, n_agents, width, 2).transpose(1, 2)
         adjacency = comms_adjacency(flat_pos, self.comms_range)
         scores = self.detector.score_windows(flat_messages.transpose(1, 2), adjacency)
-        flagged = outliers(scores, self.threshold_std, self.rule, self.groups)
-        full = history_len.reshape(-1, n_agents) >= width - 1
+        # score_windows answers on the CPU; the flags live where the policy runs
+        flagged = outliers(scores.to(full.device), self.threshold_std, self.rule, self.groups)
         return (flagged & full).reshape(*lead, n_agents)

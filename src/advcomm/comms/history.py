@@ -1,8 +1,8 @@
 """Each env's recent messages and positions, kept in the observation.
 
 The online filter scores an agent on its last W steps. Keeping that window in the
-observation (rather than in the policy) makes every step self-contained, so PPO's
-shuffled minibatches still see exactly what the acting policy saw.
+observation (rather than in the policy) makes every step self-contained: a step's flags
+depend on that step's input alone, however the steps are batched or replayed.
 """
 
 from __future__ import annotations

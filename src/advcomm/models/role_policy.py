@@ -6,6 +6,13 @@ receiver; each role's head maps (observation, received sum) to action parameters
 of one role share that role's sub-network. The messages are written to the TensorDict
 under ``advcomm.keys.MESSAGE`` so that every later stage reads them from the batch.
 
+With ``message_filter`` the online filter drops the silenced senders' messages before
+they are summed. While acting, it scores the window ending at the step and writes who it
+silenced to ``advcomm.keys.FILTERED``; a recorded step that carries those flags under
+:data:`~advcomm.comms.filter.SILENCED` (a training batch, see
+:class:`~advcomm.training.filter_flags.FilterFlagsInBatch`) is replayed with them, so PPO's
+minibatch passes never run the detector.
+
 Only dense, fixed-shape tensor operations are used (no boolean indexing): BenchMARL and
 TorchRL call models with varying leading dims and, for critics, under ``vmap``.
 """
@@ -24,7 +31,7 @@ from torch import Tensor, nn
 from torchrl.modules import MLP
 
 from advcomm import keys
-from advcomm.comms.filter import MessageFilter
+from advcomm.comms.filter import SILENCED, MessageFilter
 from advcomm.comms.graph import comms_adjacency
 
 Mode = Literal["cooperative", "adversarial", "detection"]
@@ -192,13 +199,17 @@ class RolePolicy(Model):
         messages = self._per_role(obs, "encoder")
         senders = None
         if self.message_filter is not None:
-            silenced = self.message_filter(
-                messages,
-                pos,
-                tensordict.get(keys.HISTORY_MESSAGES),
-                tensordict.get(keys.HISTORY_POS),
-                tensordict.get(keys.HISTORY_LEN),
-            )
+            # A recorded step (a PPO minibatch) carries the flags it was acted under: the
+            # filter is part of the environment there, and the detector is not run again.
+            silenced = tensordict.get(SILENCED, None)
+            if silenced is None:
+                silenced = self.message_filter(
+                    messages,
+                    pos,
+                    tensordict.get(keys.HISTORY_MESSAGES),
+                    tensordict.get(keys.HISTORY_POS),
+                    tensordict.get(keys.HISTORY_LEN),
+                )
             senders = ~silenced
             if self.writes_messages:
                 tensordict.set(keys.FILTERED, silenced)

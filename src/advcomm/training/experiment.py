@@ -19,6 +19,7 @@ from advcomm.models.role_critic import RoleCriticConfig
 from advcomm.models.role_policy import Mode, RolePolicy, RolePolicyConfig
 from advcomm.params import ModelParams, TrainingParams
 from advcomm.training.curves import CurveCallback, truncate_curve
+from advcomm.training.filter_flags import FilterFlagsInBatch
 from advcomm.training.task import AdvcommTask, scenario_roles
 from advcomm.training.warmup import CriticWarmup
 
@@ -146,7 +147,14 @@ def build_experiment(
     restore_file: Path | None = None,
     actor: ModelConfig | None = None,
 ) -> Experiment:
-    """IPPO on the setup's task; ``actor`` replaces the role policy (benchmarks do)."""
+    """IPPO on the setup's task; ``actor`` replaces the role policy (benchmarks do).
+
+    With the online filter, the collected flags are put into the batch
+    (:class:`FilterFlagsInBatch`, after the other callbacks, which see the batch as
+    collected), so that PPO's minibatches reuse them.
+    """
+    if setup.message_filter is not None:
+        callbacks = [*callbacks, FilterFlagsInBatch()]
     return Experiment(
         task=make_task(setup),
         algorithm_config=ippo_config(),

@@ -69,6 +69,8 @@ def training_stage(
     }
     if message_filter is not None:
         logged["message_filter"] = dict(message_filter)
+        # in the checkpoint hash: a run whose PPO re-scored the detector is not resumed
+        logged["filter_flags"] = "collected"
         logged["detector_sha256"] = hashlib.sha256(
             Path(message_filter["detector"]).read_bytes()
         ).hexdigest()
