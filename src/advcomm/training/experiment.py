@@ -15,6 +15,7 @@ from benchmarl.algorithms import IppoConfig
 from benchmarl.experiment import Experiment, ExperimentConfig
 from benchmarl.models.common import ModelConfig
 
+from advcomm.devices import resolve_device
 from advcomm.models.role_critic import RoleCriticConfig
 from advcomm.models.role_policy import Mode, RolePolicy, RolePolicyConfig
 from advcomm.params import ModelParams, TrainingParams
@@ -65,13 +66,6 @@ def ippo_config() -> IppoConfig:
     config = IppoConfig.get_from_yaml()
     config.use_tanh_normal = False
     return config
-
-
-def resolve_device(device: str) -> str:
-    """``auto`` picks CUDA when present, so the same params run on a laptop or a GPU box."""
-    if device == "auto":
-        return "cuda" if torch.cuda.is_available() else "cpu"
-    return device
 
 
 def experiment_config(setup: TrainingSetup, restore_file: Path | None) -> ExperimentConfig:
