@@ -42,9 +42,10 @@ from tensordict import TensorDictBase
 
 from advcomm.comms import comms_adjacency
 from advcomm.detection import make_detector
+from advcomm.devices import resolve_device
 from advcomm.params import Params, parse_params
 from advcomm.profiles import merge
-from advcomm.training.experiment import TrainingSetup, build_experiment, resolve_device
+from advcomm.training.experiment import TrainingSetup, build_experiment
 
 ROOT = Path(__file__).resolve().parents[1]
 
