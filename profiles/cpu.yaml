@@ -1,6 +1,8 @@
-# CPU reproduction profile: the whole DAG for one seed in about an hour on a 2-core CPU
-# (`make reproduce-cpu`). Thesis scenarios and rules; smaller networks, fewer envs and
-# iterations, fewer PPO epochs (all things the thesis leaves to the compute budget).
+# CPU reproduction profile: the whole DAG for one seed in under an hour on a 2-core CPU
+# (`make reproduce-cpu`). The thesis's scenarios, rules, learning rate and discount; what
+# the thesis leaves to the compute budget is cut: fewer environments, shorter VIP episodes
+# (250 steps, two waves of projectiles), smaller networks, fewer iterations and PPO epochs,
+# 32-episode logs and a 10-epoch detector.
 scenarios:
   discovery: {num_envs: 32, max_steps: 200}
   vip: {num_envs: 32, max_steps: 250}
@@ -12,9 +14,9 @@ training:
   minibatch_size: 800
   checkpoint_every: 10
 schedule:
-  cooperative_iterations: 150
-  adversary_iterations: 50
-  omniscient_iterations: 3
+  cooperative_iterations: 120
+  adversary_iterations: 60
+  omniscient_iterations: 30
 collect:
   episodes: 32
 detection:
