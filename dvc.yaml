@@ -7,8 +7,15 @@ stages:
       cmd: python stages/random_baseline.py --scenario ${item} --out data/${item}/random_baseline.json
       deps:
         - stages/random_baseline.py
+        - src/advcomm/__init__.py
         - src/advcomm/baselines.py
+        - src/advcomm/cli.py
+        - src/advcomm/params.py
+        - src/advcomm/registries.py
+        - src/advcomm/roles.py
         - src/advcomm/scenarios
+        - src/advcomm/tracking.py
+        - src/advcomm/validation.py
       params:
         - seed
         - check
@@ -23,10 +30,22 @@ stages:
       cmd: python stages/train_coop.py --scenario ${item} --out data/${item}/coop
       deps:
         - stages/train_coop.py
-        - src/advcomm/scenarios
-        - src/advcomm/models
-        - src/advcomm/training
+        - src/advcomm/__init__.py
         - src/advcomm/agents
+        - src/advcomm/cli.py
+        - src/advcomm/comms
+        - src/advcomm/detection
+        - src/advcomm/devices.py
+        - src/advcomm/keys.py
+        - src/advcomm/messages
+        - src/advcomm/models
+        - src/advcomm/params.py
+        - src/advcomm/registries.py
+        - src/advcomm/roles.py
+        - src/advcomm/scenarios
+        - src/advcomm/tracking.py
+        - src/advcomm/training
+        - src/advcomm/validation.py
       params:
         - seed
         - device
@@ -57,11 +76,23 @@ stages:
       --out data/${item.scenario}/adv/${item.agent_type}
     deps:
       - stages/train_adversary.py
-      - data/${item.scenario}/coop/policy.pt
-      - src/advcomm/scenarios
-      - src/advcomm/models
-      - src/advcomm/training
+      - src/advcomm/__init__.py
       - src/advcomm/agents
+      - src/advcomm/cli.py
+      - src/advcomm/comms
+      - src/advcomm/detection
+      - src/advcomm/devices.py
+      - src/advcomm/keys.py
+      - src/advcomm/messages
+      - src/advcomm/models
+      - src/advcomm/params.py
+      - src/advcomm/registries.py
+      - src/advcomm/roles.py
+      - src/advcomm/scenarios
+      - src/advcomm/tracking.py
+      - src/advcomm/training
+      - src/advcomm/validation.py
+      - data/${item.scenario}/coop/policy.pt
     params:
       - seed
       - device
@@ -91,11 +122,24 @@ stages:
         --detector data/${item}/detector/detector.pt --out data/${item}/adv/omniscient
       deps:
         - stages/train_omniscient.py
+        - src/advcomm/__init__.py
+        - src/advcomm/agents
+        - src/advcomm/cli.py
+        - src/advcomm/comms
+        - src/advcomm/detection
+        - src/advcomm/devices.py
+        - src/advcomm/keys.py
+        - src/advcomm/messages
+        - src/advcomm/models
+        - src/advcomm/params.py
+        - src/advcomm/registries.py
+        - src/advcomm/roles.py
+        - src/advcomm/scenarios
+        - src/advcomm/tracking.py
+        - src/advcomm/training
+        - src/advcomm/validation.py
         - data/${item}/adv/malicious/policy.pt
         - data/${item}/detector
-        - src/advcomm/models
-        - src/advcomm/training
-        - src/advcomm/comms
       params:
         - seed
         - device
@@ -133,9 +177,24 @@ stages:
       --out data/${item.scenario}/messages/${item.policy.type}.npz
     deps:
       - stages/collect_messages.py
-      - data/${item.scenario}/${item.policy.path}/policy.pt
-      - src/advcomm/rollouts
+      - src/advcomm/__init__.py
+      - src/advcomm/agents
+      - src/advcomm/cli.py
+      - src/advcomm/comms
+      - src/advcomm/detection
+      - src/advcomm/devices.py
+      - src/advcomm/keys.py
       - src/advcomm/messages
+      - src/advcomm/models
+      - src/advcomm/params.py
+      - src/advcomm/registries.py
+      - src/advcomm/roles.py
+      - src/advcomm/rollouts
+      - src/advcomm/scenarios
+      - src/advcomm/tracking.py
+      - src/advcomm/training
+      - src/advcomm/validation.py
+      - data/${item.scenario}/${item.policy.path}/policy.pt
     params:
       - seed
       - collect
@@ -153,7 +212,16 @@ stages:
         --figure reports/figures/coherence_decay_${item}.png
       deps:
         - stages/stats.py
+        - src/advcomm/__init__.py
+        - src/advcomm/cli.py
+        - src/advcomm/messages
+        - src/advcomm/params.py
+        - src/advcomm/registries.py
+        - src/advcomm/roles.py
+        - src/advcomm/scenarios
         - src/advcomm/stats
+        - src/advcomm/tracking.py
+        - src/advcomm/validation.py
         - data/${item}/messages/cooperative.npz
         - data/${item}/messages/faulty.npz
         - data/${item}/messages/self_interested.npz
@@ -185,7 +253,16 @@ stages:
         --log data/${item}/messages/cooperative.npz --out data/${item}/detector
       deps:
         - stages/train_detector.py
+        - src/advcomm/__init__.py
+        - src/advcomm/cli.py
         - src/advcomm/detection
+        - src/advcomm/messages
+        - src/advcomm/params.py
+        - src/advcomm/registries.py
+        - src/advcomm/roles.py
+        - src/advcomm/scenarios
+        - src/advcomm/tracking.py
+        - src/advcomm/validation.py
         - data/${item}/messages/cooperative.npz
       params:
         - seed
@@ -204,7 +281,23 @@ stages:
       --out data/${item.scenario}/scores/${item.agent_type}.json
     deps:
       - stages/score.py
-      - src/advcomm/evaluation
+      - src/advcomm/__init__.py
+      - src/advcomm/cli.py
+      - src/advcomm/comms/__init__.py
+      - src/advcomm/comms/filter.py
+      - src/advcomm/comms/graph.py
+      - src/advcomm/detection
+      - src/advcomm/evaluation/__init__.py
+      - src/advcomm/evaluation/detection.py
+      - src/advcomm/evaluation/roles.py
+      - src/advcomm/keys.py
+      - src/advcomm/messages
+      - src/advcomm/params.py
+      - src/advcomm/registries.py
+      - src/advcomm/roles.py
+      - src/advcomm/scenarios
+      - src/advcomm/tracking.py
+      - src/advcomm/validation.py
       - data/${item.scenario}/detector
       - data/${item.scenario}/messages/${item.agent_type}.npz
     params:
@@ -226,9 +319,26 @@ stages:
       --out data/${item.scenario}/rollouts/${item.agent_type}.json
     deps:
       - stages/filtered_rollouts.py
+      - src/advcomm/__init__.py
+      - src/advcomm/agents
+      - src/advcomm/cli.py
       - src/advcomm/comms
+      - src/advcomm/detection
+      - src/advcomm/devices.py
+      - src/advcomm/evaluation/__init__.py
+      - src/advcomm/evaluation/returns.py
+      - src/advcomm/evaluation/roles.py
+      - src/advcomm/keys.py
+      - src/advcomm/messages
+      - src/advcomm/models
+      - src/advcomm/params.py
+      - src/advcomm/registries.py
+      - src/advcomm/roles.py
       - src/advcomm/rollouts
-      - src/advcomm/evaluation
+      - src/advcomm/scenarios
+      - src/advcomm/tracking.py
+      - src/advcomm/training
+      - src/advcomm/validation.py
       - data/${item.scenario}/adv/${item.agent_type}/policy.pt
       - data/${item.scenario}/detector
       - data/${item.scenario}/messages/${item.agent_type}.npz
@@ -250,7 +360,17 @@ stages:
         --rollouts data/${item}/rollouts --tables reports/tables/${item}/detection
       deps:
         - stages/detection_tables.py
-        - src/advcomm/evaluation
+        - src/advcomm/__init__.py
+        - src/advcomm/cli.py
+        - src/advcomm/evaluation/__init__.py
+        - src/advcomm/evaluation/roles.py
+        - src/advcomm/evaluation/tables.py
+        - src/advcomm/params.py
+        - src/advcomm/registries.py
+        - src/advcomm/roles.py
+        - src/advcomm/scenarios
+        - src/advcomm/tracking.py
+        - src/advcomm/validation.py
         - data/${item}/scores/faulty.json
         - data/${item}/scores/self_interested.json
         - data/${item}/scores/disruptive.json
@@ -275,9 +395,27 @@ stages:
         --detector data/${item}/detector/detector.pt --out data/${item}/multi
       deps:
         - stages/multi_adversary.py
-        - src/advcomm/rollouts
+        - src/advcomm/__init__.py
+        - src/advcomm/agents
+        - src/advcomm/cli.py
         - src/advcomm/comms
-        - src/advcomm/evaluation
+        - src/advcomm/detection
+        - src/advcomm/devices.py
+        - src/advcomm/evaluation/__init__.py
+        - src/advcomm/evaluation/detection.py
+        - src/advcomm/evaluation/returns.py
+        - src/advcomm/evaluation/roles.py
+        - src/advcomm/keys.py
+        - src/advcomm/messages
+        - src/advcomm/models
+        - src/advcomm/params.py
+        - src/advcomm/registries.py
+        - src/advcomm/roles.py
+        - src/advcomm/rollouts
+        - src/advcomm/scenarios
+        - src/advcomm/tracking.py
+        - src/advcomm/training
+        - src/advcomm/validation.py
         - data/${item}/adv/malicious/policy.pt
         - data/${item}/detector
       params:
@@ -297,7 +435,17 @@ stages:
         --multi data/${item}/multi --tables reports/tables/${item}/adversaries
       deps:
         - stages/adversary_tables.py
-        - src/advcomm/evaluation
+        - src/advcomm/__init__.py
+        - src/advcomm/cli.py
+        - src/advcomm/evaluation/__init__.py
+        - src/advcomm/evaluation/roles.py
+        - src/advcomm/evaluation/tables.py
+        - src/advcomm/params.py
+        - src/advcomm/registries.py
+        - src/advcomm/roles.py
+        - src/advcomm/scenarios
+        - src/advcomm/tracking.py
+        - src/advcomm/validation.py
         - data/${item}/rollouts/omniscient.json
         - data/${item}/rollouts/malicious.json
         - data/${item}/multi
@@ -312,8 +460,23 @@ stages:
       --out reports
     deps:
       - stages/report.py
-      - src/advcomm/report
-      - src/advcomm/evaluation
+      - src/advcomm/__init__.py
+      - src/advcomm/cli.py
+      - src/advcomm/devices.py
+      - src/advcomm/evaluation/__init__.py
+      - src/advcomm/evaluation/roles.py
+      - src/advcomm/evaluation/tables.py
+      - src/advcomm/params.py
+      - src/advcomm/registries.py
+      - src/advcomm/report/__init__.py
+      - src/advcomm/report/document.py
+      - src/advcomm/report/figures.py
+      - src/advcomm/report/tables.py
+      - src/advcomm/report/verdicts.py
+      - src/advcomm/roles.py
+      - src/advcomm/scenarios
+      - src/advcomm/tracking.py
+      - src/advcomm/validation.py
       - reference/thesis_tables.csv
       - reference/thesis_verdicts.csv
       - reports/tables/discovery/stats
@@ -422,7 +585,19 @@ stages:
         data/${item}/rollouts/omniscient_filtered.npz
       deps:
         - stages/animations.py
+        - src/advcomm/__init__.py
+        - src/advcomm/cli.py
+        - src/advcomm/evaluation/__init__.py
+        - src/advcomm/evaluation/roles.py
+        - src/advcomm/messages
+        - src/advcomm/params.py
+        - src/advcomm/registries.py
+        - src/advcomm/report/__init__.py
         - src/advcomm/report/animation.py
+        - src/advcomm/roles.py
+        - src/advcomm/scenarios
+        - src/advcomm/tracking.py
+        - src/advcomm/validation.py
         - data/${item}/rollouts/faulty_filtered.npz
         - data/${item}/rollouts/self_interested_filtered.npz
         - data/${item}/rollouts/disruptive_filtered.npz

@@ -1,0 +1,137 @@
+"""Every DVC stage depends on every source file its script can import, so that no code
+change leaves a result stale while ``dvc status`` says all is clean.
+
+The closure is found statically: every ``import`` of an ``advcomm`` module in the stage
+script and, transitively, in the modules it imports (imports inside functions included,
+since a lazy import still runs), plus each imported module's parent packages. A
+registry's ``"module:Class"`` entries count as imports of the module that resolves them
+(:data:`RESOLVERS`), because that is where the import happens.
+"""
+
+from __future__ import annotations
+
+import ast
+import re
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[2]
+SRC = ROOT / "src"
+REGISTRIES = SRC / "advcomm" / "registries.py"
+# module that resolves a registry's entries -> the registry's name in registries.py
+RESOLVERS = {
+    "advcomm.scenarios.registry": "SCENARIOS",
+    "advcomm.params": "SCENARIOS",  # validates each scenario section with its Config
+    "advcomm.agents.registry": "AGENT_TYPES",
+    "advcomm.detection.detectors": "DETECTORS",
+    "advcomm.detection.base": "DETECTORS",  # TemporalDetector.load picks the class
+}
+SCRIPT = re.compile(r"python (stages/\w+\.py)")
+
+
+def module_file(name: str) -> Path | None:
+    path = SRC.joinpath(*name.split("."))
+    for candidate in (path.with_suffix(".py"), path / "__init__.py"):
+        if candidate.is_file():
+            return candidate
+    return None
+
+
+def module_name(path: Path) -> str:
+    parts = path.relative_to(SRC).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def registry_entries(registry: str) -> set[str]:
+    """Modules named by one registry's ``"module:Class"`` entries in registries.py."""
+    tree = ast.parse(REGISTRIES.read_text())
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Assign) and any(
+            isinstance(t, ast.Name) and t.id == registry for t in node.targets
+        ):
+            return {
+                c.value.split(":")[0]
+                for c in ast.walk(node.value)
+                if isinstance(c, ast.Constant) and isinstance(c.value, str) and ":" in c.value
+            }
+    raise AssertionError(f"no registry {registry} in {REGISTRIES}")
+
+
+def imported_modules(path: Path) -> set[str]:
+    """``advcomm`` modules that ``path`` imports, anywhere in the file."""
+    found: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            found |= {alias.name for alias in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            found.add(node.module)
+            found |= {f"{node.module}.{alias.name}" for alias in node.names}
+    modules = {name for name in found if name.split(".")[0] == "advcomm" and module_file(name)}
+    if path.suffix == ".py" and path.is_relative_to(SRC):
+        resolver = RESOLVERS.get(module_name(path))
+        if resolver:
+            modules |= registry_entries(resolver)
+    return modules
+
+
+def closure(script: Path) -> set[Path]:
+    """Every source file under src/ that running ``script`` can import."""
+    seen: set[Path] = set()
+    todo = [script]
+    while todo:
+        for name in imported_modules(todo.pop()):
+            parts = name.split(".")
+            for depth in range(1, len(parts) + 1):  # the module and its packages
+                path = module_file(".".join(parts[:depth]))
+                if path is not None and path not in seen:
+                    seen.add(path)
+                    todo.append(path)
+    return seen
+
+
+def stages() -> dict[str, tuple[str, list[str]]]:
+    """Stage family -> (its script, its deps) from dvc.yaml."""
+    found = {}
+    for name, stage in yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"].items():
+        body = stage.get("do", stage)
+        script = SCRIPT.search(body["cmd"])
+        assert script, f"stage {name}: no 'python stages/<script>.py' in its cmd"
+        found[name] = (script.group(1), [str(d) for d in body.get("deps", [])])
+    return found
+
+
+def uncovered(files: set[Path], deps: list[str]) -> list[str]:
+    relative = [f.relative_to(ROOT).as_posix() for f in files]
+    return sorted(
+        f for f in relative if not any(f == d or f.startswith(d.rstrip("/") + "/") for d in deps)
+    )
+
+
+@pytest.mark.parametrize("stage", sorted(stages()))
+def test_stage_depends_on_every_source_file_it_imports(stage):
+    script, deps = stages()[stage]
+    assert script in deps, f"{stage} does not depend on its own script {script}"
+    missing = uncovered(closure(ROOT / script), deps)
+    assert not missing, f"dvc.yaml stage {stage} lacks deps on {missing}"
+
+
+def test_the_check_finds_a_removed_dep():
+    script, deps = stages()["train_coop"]
+    files = closure(ROOT / script)
+    graph = SRC / "advcomm" / "comms" / "graph.py"
+    assert graph in files  # the policy builds its communication graph there
+    assert uncovered(files, [d for d in deps if d != "src/advcomm/comms"]) == [
+        "src/advcomm/comms/__init__.py",
+        *[
+            f.relative_to(ROOT).as_posix()
+            for f in sorted(files)
+            if f.parent.name == "comms" and f.name != "__init__.py"
+        ],
+    ]
+
+
+def test_registry_entries_are_edges_of_their_resolver():
+    files = closure(ROOT / "stages" / "train_detector.py")
+    assert SRC / "advcomm" / "detection" / "zscore.py" in files
