@@ -3,6 +3,7 @@ resumable from checkpoints."""
 
 from __future__ import annotations
 
+import pickle
 import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -23,6 +24,7 @@ from advcomm.training.curves import CurveCallback, truncate_curve
 from advcomm.training.filter_flags import FilterFlagsInBatch
 from advcomm.training.task import AdvcommTask, scenario_roles
 from advcomm.training.warmup import CriticWarmup
+from advcomm.validation import InputFileError
 
 
 @dataclass(frozen=True)
@@ -168,7 +170,9 @@ def latest_checkpoint(run_dir: Path) -> Path | None:
     """The newest *readable* BenchMARL checkpoint under ``run_dir``.
 
     A kill during ``torch.save`` leaves a truncated newest file; BenchMARL keeps the one
-    before it, so resuming falls back to that instead of failing.
+    before it, so resuming falls back to that instead of failing. Probing and BenchMARL's
+    own restore load with ``weights_only=True`` (BenchMARL's checkpoint is tensors and
+    plain data), so a checkpoint that would run code when unpickled is refused.
     """
     number = re.compile(r"checkpoint_(\d+)\.pt$")
     found = sorted(
@@ -178,8 +182,15 @@ def latest_checkpoint(run_dir: Path) -> Path | None:
     )
     for path in found:
         try:
-            torch.load(path, map_location="cpu", weights_only=False)
-        except Exception:  # truncated or foreign: try the previous one
+            torch.load(path, map_location="cpu", weights_only=True)
+        except pickle.UnpicklingError as err:
+            if "Weights only load failed" in str(err):  # objects, not data: never unpickle
+                raise InputFileError(
+                    f"{path}: checkpoint holds objects other than tensors and plain data; "
+                    "refusing to load it (delete it to train afresh)"
+                ) from None
+            continue  # truncated: try the previous one
+        except Exception:  # truncated or not a checkpoint: try the previous one
             continue
         return path
     return None

@@ -1,0 +1,51 @@
+"""Resuming picks the newest readable checkpoint and never unpickles arbitrary objects."""
+
+from __future__ import annotations
+
+import collections
+
+import pytest
+import torch
+
+from advcomm.training.experiment import latest_checkpoint
+from advcomm.validation import InputFileError
+
+
+def save(folder, frames: int, payload) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    torch.save(payload, folder / f"checkpoint_{frames}.pt")
+
+
+def state(frames: int) -> collections.OrderedDict:
+    """What BenchMARL saves: nested ordered dicts of numbers and tensors."""
+    return collections.OrderedDict(
+        state=collections.OrderedDict(total_frames=frames, mean_return=1.5),
+        loss_agents=collections.OrderedDict(weight=torch.ones(3)),
+    )
+
+
+def test_newest_readable_checkpoint_wins_over_a_truncated_one(tmp_path):
+    folder = tmp_path / "run" / "checkpoints"
+    save(folder, 10, state(10))
+    save(folder, 20, state(20))
+    newest = folder / "checkpoint_20.pt"
+    newest.write_bytes(newest.read_bytes()[:100])
+    assert latest_checkpoint(tmp_path) == folder / "checkpoint_10.pt"
+
+
+class Payload:
+    """Stands for anything that would run code while unpickled."""
+
+
+def test_a_checkpoint_holding_objects_is_refused_with_one_line(tmp_path):
+    folder = tmp_path / "run" / "checkpoints"
+    save(folder, 10, {"state": Payload()})
+    with pytest.raises(InputFileError) as err:
+        latest_checkpoint(tmp_path)
+    message = str(err.value)
+    assert "checkpoint_10.pt: checkpoint holds objects other than tensors" in message
+    assert "\n" not in message
+
+
+def test_no_checkpoint(tmp_path):
+    assert latest_checkpoint(tmp_path) is None
