@@ -217,6 +217,8 @@ stages:
         - src/advcomm/messages
         - src/advcomm/params.py
         - src/advcomm/registries.py
+        - src/advcomm/report/__init__.py
+        - src/advcomm/report/plots.py
         - src/advcomm/roles.py
         - src/advcomm/scenarios
         - src/advcomm/stats
@@ -471,6 +473,7 @@ stages:
       - src/advcomm/report/__init__.py
       - src/advcomm/report/document.py
       - src/advcomm/report/figures.py
+      - src/advcomm/report/plots.py
       - src/advcomm/report/tables.py
       - src/advcomm/report/verdicts.py
       - src/advcomm/roles.py

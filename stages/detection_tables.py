@@ -5,11 +5,10 @@ not report, and the per-episode values the report's verdicts bootstrap over:
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
-from advcomm.cli import InputError, load_params, run
+from advcomm.cli import InputError, run, stage_args, stage_parser
 from advcomm.evaluation.tables import (
     DETECTION_TABLE,
     FILTERING_TABLE,
@@ -33,14 +32,11 @@ def read_results(folder: Path, agent_types: list[str]) -> dict[str, dict]:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
-    parser.add_argument("--scenario", required=True)
+    parser = stage_parser(__doc__)
     parser.add_argument("--scores", type=Path, required=True)
     parser.add_argument("--rollouts", type=Path, required=True)
     parser.add_argument("--tables", type=Path, required=True)
-    args = parser.parse_args()
-    params = load_params(args.params)
+    args, params = stage_args(parser)
     if args.scenario not in DETECTION_TABLE:
         raise InputError(f"no thesis tables for scenario {args.scenario!r}")
     scores = read_results(args.scores, params.agents.types)

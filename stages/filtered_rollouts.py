@@ -7,11 +7,10 @@ was silenced when) and both sides' returns.
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
-from advcomm.cli import InputError, load_params, run
+from advcomm.cli import InputError, logged_types, run, stage_args, stage_parser
 from advcomm.detection import TemporalDetector
 from advcomm.evaluation.returns import episode_returns
 from advcomm.messages import read_log, write_log
@@ -20,17 +19,13 @@ from advcomm.training.policy_file import load_policy
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
-    parser.add_argument("--scenario", required=True)
-    parser.add_argument("--agent-type", required=True)
+    parser = stage_parser(__doc__, agent_type=True)
     parser.add_argument("--policy", type=Path, required=True)
     parser.add_argument("--detector", type=Path, required=True)
     parser.add_argument("--unfiltered", type=Path, required=True, help="the filter-off log")
     parser.add_argument("--out-log", type=Path, required=True)
     parser.add_argument("--out", type=Path, required=True, help="returns JSON")
-    args = parser.parse_args()
-    params = load_params(args.params)
+    args, params = stage_args(parser, logged_types)
     load_policy(args.policy)
     window = TemporalDetector.load(args.detector).window
     unfiltered = read_log(args.unfiltered)

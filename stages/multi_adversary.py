@@ -9,11 +9,10 @@ show where mean ± std breaks once adversaries are the majority.
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
-from advcomm.cli import InputError, load_params, run
+from advcomm.cli import InputError, run, stage_args, stage_parser
 from advcomm.detection import TemporalDetector
 from advcomm.evaluation.detection import detection_rates
 from advcomm.evaluation.returns import episode_returns
@@ -26,14 +25,11 @@ RULES = ("mean_std", "median_mad")
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
-    parser.add_argument("--scenario", required=True)
+    parser = stage_parser(__doc__)
     parser.add_argument("--malicious-policy", type=Path, required=True)
     parser.add_argument("--detector", type=Path, required=True)
     parser.add_argument("--out", type=Path, required=True, help="folder: <k>.json, <k>.npz")
-    args = parser.parse_args()
-    params = load_params(args.params)
+    args, params = stage_args(parser)
     counts = getattr(params.schedule, f"{args.scenario}_multi_adversaries", None)
     if counts is None:
         raise InputError(f"{args.params}: no schedule.{args.scenario}_multi_adversaries")

@@ -2,23 +2,17 @@
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
 from advcomm.baselines import random_policy_returns
-from advcomm.cli import load_params, require_scenario, run
+from advcomm.cli import run, stage_args, stage_parser
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
-    parser.add_argument("--scenario", required=True)
+    parser = stage_parser(__doc__)
     parser.add_argument("--out", type=Path, required=True)
-    args = parser.parse_args()
-
-    params = load_params(args.params)
-    require_scenario(params, args.scenario, args.params)
+    args, params = stage_args(parser)
     section = params.scenarios[args.scenario]
     summary = random_policy_returns(
         args.scenario,

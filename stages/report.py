@@ -5,7 +5,6 @@ provenance, logged as a parent MLflow run."""
 
 from __future__ import annotations
 
-import argparse
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -13,7 +12,7 @@ import mlflow
 import numpy as np
 import pandas as pd
 
-from advcomm.cli import InputError, load_params, run
+from advcomm.cli import InputError, run, stage_args, stage_parser
 from advcomm.devices import resolve_device
 from advcomm.report import verdicts
 from advcomm.report.document import agreement_table, report_markdown
@@ -177,8 +176,7 @@ def stage_runs(uri: str) -> list:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
+    parser = stage_parser(__doc__, scenario=False)
     parser.add_argument("--tables", type=Path, required=True, help="reports/tables")
     parser.add_argument("--data", type=Path, required=True, help="data (training curves)")
     parser.add_argument("--reference", type=Path, required=True)
@@ -186,8 +184,7 @@ def main() -> None:
         "--thesis-verdicts", type=Path, required=True, help="reference/thesis_verdicts.csv"
     )
     parser.add_argument("--out", type=Path, required=True, help="reports folder")
-    args = parser.parse_args()
-    params = load_params(args.params)
+    args, params = stage_args(parser)
     if not args.reference.is_file():
         raise InputError(f"reference tables not found: {args.reference}")
     reference = load_reference(args.reference)

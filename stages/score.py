@@ -7,11 +7,10 @@ threshold rule and of the robust rule, for W>1 and for the spatial-only W=1 dete
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
-from advcomm.cli import load_params, run
+from advcomm.cli import logged_types, run, stage_args, stage_parser
 from advcomm.detection import TemporalDetector
 from advcomm.evaluation.detection import detection_rates, score_cells
 from advcomm.messages import read_log
@@ -20,14 +19,11 @@ RULES = ("mean_std", "median_mad")
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
-    parser.add_argument("--agent-type", required=True)
+    parser = stage_parser(__doc__, scenario=False, agent_type=True)
     parser.add_argument("--log", type=Path, required=True)
     parser.add_argument("--detectors", type=Path, required=True, help="train_detector folder")
     parser.add_argument("--out", type=Path, required=True, help="scores JSON")
-    args = parser.parse_args()
-    params = load_params(args.params)
+    args, params = stage_args(parser, logged_types)
     log = read_log(args.log)
     detectors = {"temporal": TemporalDetector.load(args.detectors / "detector.pt")}
     if (args.detectors / "detector_w1.pt").is_file():  # the W=1 ablation, if trained

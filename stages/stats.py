@@ -7,31 +7,22 @@ and the coherence decay over lags 1..N (CSV and plot), which the thesis does not
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")  # headless: stages run on machines with no display
-import matplotlib.pyplot as plt
-
-from advcomm.cli import load_params, require_scenario, run
+from advcomm.cli import run, stage_args, stage_parser
 from advcomm.messages import read_log
+from advcomm.report.plots import saved_axes
 from advcomm.stats.thesis_tables import decay_by_row, thesis_statistics
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
-    parser.add_argument("--scenario", required=True)
+    parser = stage_parser(__doc__)
     parser.add_argument("--logs", type=Path, required=True, help="folder of <type>.npz logs")
     parser.add_argument("--tables", type=Path, required=True, help="folder for table CSVs")
     parser.add_argument("--metrics", type=Path, required=True)
     parser.add_argument("--figure", type=Path, required=True)
-    args = parser.parse_args()
-    params = load_params(args.params)
-    require_scenario(params, args.scenario, args.params)
+    args, params = stage_args(parser)
     logs = {
         agent_type: read_log(args.logs / f"{agent_type}.npz")
         for agent_type in ["cooperative", *params.agents.types, "omniscient"]
@@ -52,23 +43,21 @@ def main() -> None:
     decay = decay_by_row(args.scenario, logs, range(1, s.decay_lags + 1))
     args.figure.parent.mkdir(parents=True, exist_ok=True)
     decay.to_csv(args.figure.with_suffix(".csv"), index=False)
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for row, frame in decay.groupby("row", sort=False):
-        ax.errorbar(
-            frame["lag"],
-            frame["autocorrelation_mean"],
-            yerr=frame["autocorrelation_std"],
-            label=row,
-            capsize=2,
-        )
-    ax.set(
+    with saved_axes(
+        args.figure,
         xlabel="lag (steps)",
         ylabel="autocorrelation",
         title=f"{args.scenario}: message coherence decay by agent type",
-    )
-    ax.legend(fontsize="small")
-    fig.tight_layout()
-    fig.savefig(args.figure, dpi=120)
+        size=(6, 4),
+    ) as ax:
+        for row, frame in decay.groupby("row", sort=False):
+            ax.errorbar(
+                frame["lag"],
+                frame["autocorrelation_mean"],
+                yerr=frame["autocorrelation_std"],
+                label=row,
+                capsize=2,
+            )
 
 
 if __name__ == "__main__":

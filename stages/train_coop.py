@@ -2,22 +2,17 @@
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
-from advcomm.cli import load_params, require_scenario, run
+from advcomm.cli import run, stage_args, stage_parser
 from advcomm.tracking import tracking_uri
 from advcomm.training.stage import training_stage
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
-    parser.add_argument("--scenario", required=True)
+    parser = stage_parser(__doc__)
     parser.add_argument("--out", type=Path, required=True, help="folder for policy and curve")
-    args = parser.parse_args()
-    params = load_params(args.params)
-    require_scenario(params, args.scenario, args.params)
+    args, params = stage_args(parser)
     training_stage(
         stage="train_coop",
         params=params,

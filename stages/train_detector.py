@@ -7,26 +7,22 @@ spatial-only detector with a one-step window is trained for the W=1 vs W>1 ablat
 
 from __future__ import annotations
 
-import argparse
 import time
 from pathlib import Path
 
 import mlflow
 
-from advcomm.cli import InputError, load_params, run
+from advcomm.cli import InputError, run, stage_args, stage_parser
 from advcomm.detection import make_detector
 from advcomm.messages import MessageLogError, read_log
 from advcomm.tracking import stage_run, tracking_uri
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
-    parser.add_argument("--scenario", required=True)
+    parser = stage_parser(__doc__)
     parser.add_argument("--log", type=Path, required=True, help="cooperative message log")
     parser.add_argument("--out", type=Path, required=True, help="detector folder")
-    args = parser.parse_args()
-    params = load_params(args.params)
+    args, params = stage_args(parser)
     d = params.detection
     try:
         log = read_log(args.log)

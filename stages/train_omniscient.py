@@ -7,10 +7,9 @@ each collected step once; PPO replays the steps with the flags they were collect
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
-from advcomm.cli import InputError, load_params, require_scenario, run
+from advcomm.cli import InputError, run, stage_args, stage_parser
 from advcomm.detection import TemporalDetector
 from advcomm.tracking import tracking_uri
 from advcomm.training.policy_file import load_policy
@@ -18,15 +17,11 @@ from advcomm.training.stage import training_stage
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
-    parser.add_argument("--scenario", required=True)
+    parser = stage_parser(__doc__)
     parser.add_argument("--malicious-policy", type=Path, required=True)
     parser.add_argument("--detector", type=Path, required=True)
     parser.add_argument("--out", type=Path, required=True, help="folder for policy and curve")
-    args = parser.parse_args()
-    params = load_params(args.params)
-    require_scenario(params, args.scenario, args.params)
+    args, params = stage_args(parser)
     _, meta = load_policy(args.malicious_policy)
     window = TemporalDetector.load(args.detector).window
     if meta["agent_type"] != "malicious":

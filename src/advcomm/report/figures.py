@@ -4,13 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")  # headless
-import matplotlib.pyplot as plt
 import pandas as pd
 
 from advcomm.evaluation.roles import TYPE_LABELS
+from advcomm.report.plots import saved_axes
 
 # figure id -> (scenario, curve folders under data/<scenario>/, title)
 FIGURES: dict[str, tuple[str, tuple[str, ...], str]] = {
@@ -28,26 +25,21 @@ FIGURES: dict[str, tuple[str, tuple[str, ...], str]] = {
 
 def plot_figure(figure: str, data_root: Path, out: Path) -> None:
     scenario, folders, title = FIGURES[figure]
-    fig, ax = plt.subplots(figsize=(7, 4))
-    for folder in folders:
-        curve = pd.read_csv(data_root / scenario / folder / "curve.csv")
-        kind = folder.split("/")[-1]
-        team_label = "cooperative" if kind == "coop" else f"cooperative (with {kind})"
-        ax.plot(curve["iteration"], curve["cooperative_return"], label=team_label)
-        if kind != "coop":
-            ax.plot(
-                curve["iteration"],
-                curve["adversary_task_return"],
-                linestyle="--",
-                label=f"{TYPE_LABELS[kind].lower()} agent",
-            )
-    ax.set(
+    with saved_axes(
+        out,
         xlabel="training iteration (one episode per env)",
         ylabel="episode task return",
         title=f"Figure {figure} (ours): {title}",
-    )
-    ax.legend(fontsize="small")
-    fig.tight_layout()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
+    ) as ax:
+        for folder in folders:
+            curve = pd.read_csv(data_root / scenario / folder / "curve.csv")
+            kind = folder.split("/")[-1]
+            team_label = "cooperative" if kind == "coop" else f"cooperative (with {kind})"
+            ax.plot(curve["iteration"], curve["cooperative_return"], label=team_label)
+            if kind != "coop":
+                ax.plot(
+                    curve["iteration"],
+                    curve["adversary_task_return"],
+                    linestyle="--",
+                    label=f"{TYPE_LABELS[kind].lower()} agent",
+                )

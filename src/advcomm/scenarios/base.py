@@ -10,12 +10,13 @@ from __future__ import annotations
 
 import abc
 import re
+from collections.abc import Callable
 from typing import ClassVar, NamedTuple
 
 import torch
 from pydantic import BaseModel, ConfigDict, NonNegativeInt, PositiveFloat, ValidationError
 from torch import Tensor
-from vmas.simulator.core import Agent, Entity, Sphere, World
+from vmas.simulator.core import Agent, Entity, Landmark, Sphere, World
 from vmas.simulator.scenario import BaseScenario
 from vmas.simulator.sensors import Lidar
 from vmas.simulator.utils import Color, ScenarioUtils
@@ -151,6 +152,32 @@ class CommsScenario(BaseScenario, abc.ABC):
             self.add_agent(world, f"agent_{i}", role, lidar, max_speed)
         for i in range(self.config.n_adversaries):
             self.add_agent(world, f"adversary_{i}", ADVERSARY, lidar, max_speed)
+
+    @staticmethod
+    def add_landmarks(
+        world: World,
+        prefix: str,
+        count: int,
+        radius: float,
+        color: Color,
+        collides_with: Callable[[Entity], bool] | None = None,
+    ) -> list[Landmark]:
+        """``count`` static spheres ``<prefix>_<i>``; ``collides_with`` limits which
+        entities touch them (every entity by default). LIDARs see them by ``prefix``."""
+        landmarks = [
+            Landmark(
+                name=f"{prefix}_{i}",
+                collide=True,
+                movable=False,
+                shape=Sphere(radius=radius),
+                color=color,
+                **({} if collides_with is None else {"collision_filter": collides_with}),
+            )
+            for i in range(count)
+        ]
+        for landmark in landmarks:
+            world.add_landmark(landmark)
+        return landmarks
 
     @property
     def roles(self) -> tuple[str, ...]:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import torch
 from pydantic import PositiveFloat, PositiveInt, model_validator
 from torch import Tensor
-from vmas.simulator.core import Agent, Landmark, Sphere, World
+from vmas.simulator.core import Agent, World
 from vmas.simulator.utils import Color, ScenarioUtils
 
 from advcomm.scenarios.base import (
@@ -58,18 +58,7 @@ class Scenario(CommsScenario):
         cfg = self.config
         lidar = LidarSpec(cfg.n_lidar_rays, cfg.lidar_range, sees="target")
         self.add_team_and_adversaries(world, COOPERATIVE, cfg.n_agents, lidar)
-        self.targets = [
-            Landmark(
-                name=f"target_{i}",
-                collide=True,
-                movable=False,
-                shape=Sphere(radius=AGENT_RADIUS),
-                color=Color.GREEN,
-            )
-            for i in range(cfg.n_targets)
-        ]
-        for target in self.targets:
-            world.add_landmark(target)
+        self.targets = self.add_landmarks(world, "target", cfg.n_targets, AGENT_RADIUS, Color.GREEN)
         batch, device = world.batch_dim, world.device
         self.paid_targets = torch.zeros(batch, len(world.agents), dtype=torch.long, device=device)
         self.captured = torch.zeros(batch, cfg.n_targets, dtype=torch.bool, device=device)

@@ -31,7 +31,7 @@ from pydantic import (
     model_validator,
 )
 from torch import Tensor
-from vmas.simulator.core import Agent, Landmark, Sphere, World
+from vmas.simulator.core import Agent, World
 from vmas.simulator.utils import Color
 
 from advcomm.scenarios.base import (
@@ -104,7 +104,7 @@ class Scenario(CommsScenario):
         shielders = set(world.agents[1:])
         # LIDAR only casts at collidable entities, so projectiles and targets collide,
         # but each only with the agents that may sense it: all else passes through.
-        self.projectiles = self._landmarks(
+        self.projectiles = self.add_landmarks(
             world,
             "projectile",
             cfg.n_projectiles,
@@ -112,7 +112,7 @@ class Scenario(CommsScenario):
             Color.RED,
             lambda entity: entity in shielders,
         )
-        self.vip_targets = self._landmarks(
+        self.vip_targets = self.add_landmarks(
             world,
             "vip_target",
             cfg.n_vip_targets,
@@ -124,23 +124,6 @@ class Scenario(CommsScenario):
         self.hits = torch.zeros(batch, dtype=torch.long, device=device)
         self.stops = torch.zeros(batch, len(world.agents), dtype=torch.long, device=device)
         self.captures = torch.zeros(batch, dtype=torch.long, device=device)
-
-    @staticmethod
-    def _landmarks(world, prefix, count, radius, color, collides_with) -> list[Landmark]:
-        landmarks = [
-            Landmark(
-                name=f"{prefix}_{i}",
-                collide=True,
-                movable=False,
-                shape=Sphere(radius=radius),
-                color=color,
-                collision_filter=collides_with,
-            )
-            for i in range(count)
-        ]
-        for landmark in landmarks:
-            world.add_landmark(landmark)
-        return landmarks
 
     def reset_entities(self, env_index: int | None) -> None:
         cfg = self.config
