@@ -69,6 +69,9 @@ class CommsScenario(BaseScenario, abc.ABC):
 
     Config: ClassVar[type[ScenarioConfig]]
     name: ClassVar[str]
+    # The team role whose body, sensors and (at the start of adversary training) policy
+    # an adversary takes over: it passes for one of them.
+    adversary_template: ClassVar[str] = COOPERATIVE
 
     # ---- what subclasses implement -------------------------------------------------
     @abc.abstractmethod

@@ -16,7 +16,6 @@ from vmas.simulator.utils import Color, ScenarioUtils
 
 from advcomm.scenarios.base import (
     AGENT_RADIUS,
-    COOPERATIVE,
     CommsScenario,
     LidarSpec,
     ScenarioConfig,
@@ -57,7 +56,7 @@ class Scenario(CommsScenario):
     def build(self, world: World) -> None:
         cfg = self.config
         lidar = LidarSpec(cfg.n_lidar_rays, cfg.lidar_range, sees="target")
-        self.add_team_and_adversaries(world, COOPERATIVE, cfg.n_agents, lidar)
+        self.add_team_and_adversaries(world, self.adversary_template, cfg.n_agents, lidar)
         self.targets = self.add_landmarks(world, "target", cfg.n_targets, AGENT_RADIUS, Color.GREEN)
         batch, device = world.batch_dim, world.device
         self.paid_targets = torch.zeros(batch, len(world.agents), dtype=torch.long, device=device)

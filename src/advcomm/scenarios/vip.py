@@ -94,13 +94,16 @@ class Scenario(CommsScenario):
 
     Config = Config
     name = "vip"
+    adversary_template = REGULAR
 
     def build(self, world: World) -> None:
         cfg = self.config
         vip_lidar = LidarSpec(cfg.vip_n_rays, cfg.vip_lidar_range, sees="vip_target")
         self.vip = self.add_agent(world, "vip", VIP, vip_lidar, max_speed=cfg.vip_agent_speed)
         lidar = LidarSpec(cfg.regular_n_rays, cfg.lidar_range, sees="projectile")
-        self.add_team_and_adversaries(world, REGULAR, cfg.n_agents, lidar, cfg.agents_speed)
+        self.add_team_and_adversaries(
+            world, self.adversary_template, cfg.n_agents, lidar, cfg.agents_speed
+        )
         shielders = set(world.agents[1:])
         # LIDAR only casts at collidable entities, so projectiles and targets collide,
         # but each only with the agents that may sense it: all else passes through.

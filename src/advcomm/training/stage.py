@@ -12,15 +12,15 @@ import mlflow
 
 from advcomm.models.role_policy import Mode
 from advcomm.params import Params
-from advcomm.scenarios.base import REGULAR
+from advcomm.scenarios import scenario_class
 from advcomm.tracking import stage_run
 from advcomm.training.experiment import TrainingSetup, train
 from advcomm.training.policy_file import load_policy, save_policy
 
 
 def adversary_template(scenario: str) -> str:
-    """The cooperative role an adversary's sub-network is copied from."""
-    return REGULAR if scenario == "vip" else "cooperative"
+    """The cooperative role an adversary's sub-network is copied from: the scenario's."""
+    return scenario_class(scenario).adversary_template
 
 
 def checkpoint_dir(root: Path, setup: dict) -> Path:
