@@ -1,0 +1,66 @@
+"""Adversary training optimises the adversary's rewritten reward (BenchMARL IPPO, tiny
+Discovery runs): paid for its own speed to the right, a reward it fully controls, the
+adversary's training return rises far above its start within 20 iterations."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+from tensordict import TensorDictBase
+from torch import Tensor
+
+from advcomm.agents import AgentType, registry
+from advcomm.keys import OBS
+from advcomm.params import parse_params
+from advcomm.profiles import merge
+from advcomm.training.experiment import TrainingSetup, train
+
+ROOT = Path(__file__).resolve().parents[2]
+PAY = 10.0  # per unit of x-velocity (obs[..., 2]) per step
+
+
+class PaidToGoRight(AgentType):
+    """The adversary's reward is its own x-velocity: a reward its actions decide alone."""
+
+    def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
+        self._velocity_x = next_tensordict.get(OBS)[..., 2]
+        return super()._call(next_tensordict)
+
+    def adversary_reward(self, task_reward: Tensor, adversaries: Tensor, cooperative: Tensor):
+        return PAY * self._velocity_x.index_select(-1, adversaries).unsqueeze(-1)
+
+
+@pytest.fixture
+def paid_to_go_right(monkeypatch):
+    monkeypatch.setitem(registry.AGENT_TYPES, "paid_to_go_right", PaidToGoRight)
+
+
+def test_adversary_training_raises_the_rewritten_return(tmp_path, paid_to_go_right):
+    raw = merge(
+        yaml.safe_load((ROOT / "params.yaml").read_text()),
+        yaml.safe_load((ROOT / "profiles" / "smoke.yaml").read_text()),
+    )
+    raw["training"].update(n_minibatch_iters=8, minibatch_size=64)
+    params = parse_params(raw)
+    setup = TrainingSetup(
+        scenario="discovery",
+        scenario_kwargs=params.scenario_config(
+            "discovery", n_agents=3, n_adversaries=1, n_targets=3
+        ).model_dump(),
+        num_envs=8,
+        max_steps=32,
+        agent_type="paid_to_go_right",
+        iterations=20,
+        mode="adversarial",
+        model=params.model,
+        training=params.training,
+        run_dir=tmp_path / "run",
+    )
+    curve_path = tmp_path / "curve.csv"
+    train(setup, curve_path)
+    curve = pd.read_csv(curve_path)["adversary_train_return"]
+    first, last = curve.iloc[:5].mean(), curve.iloc[-5:].mean()
+    assert last > first + 3 * curve.iloc[:5].std() and last > 2 * abs(first)
