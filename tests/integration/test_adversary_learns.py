@@ -8,14 +8,13 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-import yaml
 from tensordict import TensorDictBase
 from torch import Tensor
 
 from advcomm.agents import AgentType, registry
 from advcomm.keys import OBS
 from advcomm.params import parse_params
-from advcomm.profiles import merge
+from advcomm.profiles import applied
 from advcomm.training.experiment import TrainingSetup, train
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -39,10 +38,7 @@ def paid_to_go_right(monkeypatch):
 
 
 def test_adversary_training_raises_the_rewritten_return(tmp_path, paid_to_go_right):
-    raw = merge(
-        yaml.safe_load((ROOT / "params.yaml").read_text()),
-        yaml.safe_load((ROOT / "profiles" / "smoke.yaml").read_text()),
-    )
+    raw = applied(ROOT / "params.yaml", ROOT / "profiles" / "smoke.yaml")
     raw["training"].update(n_minibatch_iters=8, minibatch_size=64)
     params = parse_params(raw)
     setup = TrainingSetup(

@@ -13,7 +13,6 @@ from pathlib import Path
 
 import pytest
 import torch
-import yaml
 from benchmarl.experiment import Experiment
 from benchmarl.experiment.callback import Callback
 from tensordict import TensorDictBase
@@ -24,7 +23,7 @@ from advcomm.agents import AgentType, registry
 from advcomm.models.role_critic import RoleCritic
 from advcomm.models.role_policy import ADVERSARY
 from advcomm.params import parse_params
-from advcomm.profiles import merge
+from advcomm.profiles import applied
 from advcomm.training.experiment import TrainingSetup, build_experiment, policy_model
 from advcomm.training.warmup import CriticWarmup
 
@@ -75,10 +74,7 @@ def constant_pay(monkeypatch):
 
 
 def setup(tmp_path: Path, iterations: int) -> TrainingSetup:
-    raw = merge(
-        yaml.safe_load((ROOT / "params.yaml").read_text()),
-        yaml.safe_load((ROOT / "profiles" / "smoke.yaml").read_text()),
-    )
+    raw = applied(ROOT / "params.yaml", ROOT / "profiles" / "smoke.yaml")
     raw["training"].update(gamma=GAMMA, lr=0.01, n_minibatch_iters=8, minibatch_size=16)
     params = parse_params(raw)
     return TrainingSetup(

@@ -26,7 +26,7 @@ from tensordict import TensorDictBase
 from torch import nn
 from torchrl.modules import MLP
 
-from advcomm.models.role_policy import ACTIVATIONS, Mode, trains
+from advcomm.models.role_policy import ACTIVATIONS, Mode, check_roles_and_activation, trains
 
 
 def role_runs(roles: Sequence[str]) -> list[tuple[str, int, int]]:
@@ -51,12 +51,7 @@ class RoleCritic(Model):
         **kwargs,
     ):
         super().__init__(**kwargs)
-        if len(roles) != self.n_agents:
-            raise ValueError(
-                f"roles has {len(roles)} entries but the group has {self.n_agents} agents"
-            )
-        if activation not in ACTIVATIONS:
-            raise ValueError(f"unknown activation {activation!r}; known: {sorted(ACTIVATIONS)}")
+        check_roles_and_activation(roles, self.n_agents, activation)
         if self.centralised or not self.input_has_agent_dim:
             raise ValueError("RoleCritic values each agent from its own input, not a global one")
         self.roles = tuple(roles)

@@ -47,6 +47,14 @@ def trains(role: str, mode: Mode) -> bool:
     )
 
 
+def check_roles_and_activation(roles: Sequence[str], n_agents: int, activation: str) -> None:
+    """What every role model checks first: one role per agent, a known activation."""
+    if len(roles) != n_agents:
+        raise ValueError(f"roles has {len(roles)} entries but the group has {n_agents} agents")
+    if activation not in ACTIVATIONS:
+        raise ValueError(f"unknown activation {activation!r}; known: {sorted(ACTIVATIONS)}")
+
+
 class RoleNetwork(nn.Module):
     """One role's encoder (observation -> message) and head (obs + inbox -> action)."""
 
@@ -92,12 +100,7 @@ class RolePolicy(Model):
         **kwargs,
     ):
         super().__init__(**kwargs)
-        if len(roles) != self.n_agents:
-            raise ValueError(
-                f"roles has {len(roles)} entries but the group has {self.n_agents} agents"
-            )
-        if activation not in ACTIVATIONS:
-            raise ValueError(f"unknown activation {activation!r}; known: {sorted(ACTIVATIONS)}")
+        check_roles_and_activation(roles, self.n_agents, activation)
         group = self.agent_group
         self.obs_key = (group, "observation", "obs")
         self.pos_key = (group, "observation", "pos")
