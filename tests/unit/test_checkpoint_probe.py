@@ -49,3 +49,15 @@ def test_a_checkpoint_holding_objects_is_refused_with_one_line(tmp_path):
 
 def test_no_checkpoint(tmp_path):
     assert latest_checkpoint(tmp_path) is None
+
+
+def test_saved_values_are_moved_to_the_cpu():
+    from advcomm.devices import on_cpu
+
+    nested = {"a": [torch.ones(2, requires_grad=True), (torch.zeros(1), 3)], "b": "text"}
+    moved = on_cpu(nested)
+    assert moved["b"] == "text" and moved["a"][1][1] == 3
+    assert isinstance(moved["a"][1], tuple)
+    assert all(
+        t.device.type == "cpu" and not t.requires_grad for t in (moved["a"][0], moved["a"][1][0])
+    )

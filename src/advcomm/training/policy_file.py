@@ -11,6 +11,7 @@ from typing import Any
 
 import torch
 
+from advcomm.devices import on_cpu
 from advcomm.validation import InputFileError
 
 FORMAT = "advcomm-policy/1"
@@ -24,7 +25,7 @@ def save_policy(path: Path, role_states: dict[str, dict], meta: dict[str, Any]) 
     """Write atomically (temp file, then rename) so a kill never leaves half a policy."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(path.suffix + ".tmp")
-    torch.save({"format": FORMAT, "roles": role_states, "meta": meta}, tmp)
+    torch.save({"format": FORMAT, "roles": on_cpu(role_states), "meta": meta}, tmp)
     tmp.replace(path)
 
 
