@@ -258,6 +258,7 @@ stages:
         - src/advcomm/__init__.py
         - src/advcomm/cli.py
         - src/advcomm/detection
+        - src/advcomm/devices.py
         - src/advcomm/messages
         - src/advcomm/params.py
         - src/advcomm/registries.py
@@ -289,6 +290,7 @@ stages:
       - src/advcomm/comms/filter.py
       - src/advcomm/comms/graph.py
       - src/advcomm/detection
+      - src/advcomm/devices.py
       - src/advcomm/evaluation/__init__.py
       - src/advcomm/evaluation/detection.py
       - src/advcomm/evaluation/roles.py

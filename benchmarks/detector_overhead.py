@@ -1,18 +1,20 @@
-"""Detector scoring overhead against one vectorised Discovery step (goal: ratio < 1.0).
+"""Detector scoring time over one vectorised Discovery step (goal < 1.0; default detector 0.25).
 
 The online filter scores every environment's current window once per step, so scoring
-``--num-envs`` windows must cost less than the environment step it rides on. Measured:
+``--num-envs`` windows must cost less than the environment step it rides on; the default
+detector (DOMINANT with ``use_delta``, the ``dominant+delta`` row) is asked for at most a
+quarter of it (issue 13), the others for less than the whole. Measured:
 
 (a) one ``vmas.make_env(scenario=advcomm.scenarios.discovery.Scenario(),
     num_envs=60, n_adversaries=1)`` step, ``env.step(actions)`` with actions from
     ``env.get_random_actions()`` drawn before the clock starts;
 (b) per detector (every entry of ``DETECTORS``, default config, ``use_delta`` off and on),
     ``detector.score_windows(messages, adjacency)`` on ``--num-envs`` windows of
-    ``--window`` steps x the env's agents x ``--message-dim``: graph building, feature
-    standardisation and the forward pass, in eval mode under ``torch.no_grad`` (what
-    ``score_windows`` does). Adjacency comes from random positions and the Discovery
-    comms range. Each detector is fitted for one epoch on random data first: the cost of
-    a forward pass does not depend on the weights.
+    ``--window`` steps x the env's agents x ``--message-dim``: graph building (DOMINANT
+    builds none), feature standardisation and the forward pass, in eval mode under
+    ``torch.no_grad`` (what ``score_windows`` does). Adjacency comes from random
+    positions and the Discovery comms range. Each detector is fitted for one epoch on
+    random data first: the cost of a forward pass does not depend on the weights.
 
 Timings are interleaved (env step, then each detector once, per round) for ``--repeats``
 rounds after ``--warmup`` rounds, and the medians reported, so machine load hits both
@@ -33,6 +35,9 @@ import vmas
 from advcomm.comms import comms_adjacency
 from advcomm.detection import DETECTORS, make_detector
 from advcomm.scenarios.discovery import Config, Scenario
+
+GOAL = 1.0
+DEFAULT_GOAL = ("dominant+delta", 0.25)  # the default detector's row and its goal
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
@@ -107,12 +112,15 @@ def main(argv: list[str] | None = None) -> None:
         f"{torch.get_num_threads()}, detector device={args.device}; "
         f"median of {args.repeats} interleaved rounds"
     )
-    print(f"{'detector':<18} {'score ms':>9} {'step ms':>9} {'ratio':>7}  goal < 1.0")
+    print(f"{'detector':<18} {'score ms':>9} {'step ms':>9} {'ratio':>7}  goal")
     for label, times in score_times.items():
         score = statistics.median(times)
         ratio = score / step
-        verdict = "ok" if ratio < 1.0 else "MISSED"
-        print(f"{label:<18} {score * 1e3:9.3f} {step * 1e3:9.3f} {ratio:7.3f}  {verdict}")
+        if label == DEFAULT_GOAL[0]:
+            goal, verdict = f"<= {DEFAULT_GOAL[1]}", "ok" if ratio <= DEFAULT_GOAL[1] else "MISSED"
+        else:
+            goal, verdict = f"< {GOAL}", "ok" if ratio < GOAL else "MISSED"
+        print(f"{label:<18} {score * 1e3:9.3f} {step * 1e3:9.3f} {ratio:7.3f}  {goal} {verdict}")
 
 
 if __name__ == "__main__":

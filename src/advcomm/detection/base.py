@@ -21,6 +21,7 @@ import torch
 from torch import Tensor
 
 from advcomm.detection.graphs import _as_tensor, check_windows, sliding_windows
+from advcomm.devices import on_cpu
 from advcomm.messages.schema import MessageLog
 from advcomm.registries import DETECTORS
 from advcomm.validation import InputFileError
@@ -251,7 +252,7 @@ class TemporalDetector(abc.ABC):
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(path.name + ".tmp")
-        torch.save(payload, tmp)
+        torch.save(on_cpu(payload), tmp)
         os.replace(tmp, path)
 
     @classmethod

@@ -17,11 +17,20 @@ Node features are standardised with the mean and std of the training windows' no
   node paired with the features of a random node of the batch), scoring negatives a
   fixed reference set of training nodes.
 - OCGNN: squared distance to the hypersphere centre minus the squared radius.
+
+DOMINANT, the default detector, also scores without building graphs: the online filter
+scores every environment's window at every step, and building a ``Batch`` and a sparse
+``adj_t`` and multiplying by it cost more than the layers' own products. Its scoring
+propagates through the window graphs' ``A x A`` blocks (:class:`BlockAdjacency`) and
+walks the backbone's GCN layers itself (:func:`gcn_forward`). Training keeps the
+``Batch`` path, so fitting is unchanged, and the scores equal that path's up to float
+rounding (``tests/unit/test_detection_speed_equivalence.py``).
 """
 
 from __future__ import annotations
 
 import abc
+import functools
 import warnings
 from typing import Any
 
@@ -31,9 +40,10 @@ from pygod.nn import AnomalyDAEBase, CoLABase, DOMINANTBase, OCGNNBase
 from pygod.nn.functional import double_recon_loss
 from torch import Tensor, nn
 from torch_geometric.data import Batch
+from torch_geometric.nn import GCN, GCNConv
 
 from advcomm.detection.base import TemporalDetector, check_float, check_int
-from advcomm.detection.graphs import gather_windows, window_graphs
+from advcomm.detection.graphs import gather_windows, node_features, window_graphs
 
 STATS_CHUNK = 4096  # windows per pass when computing the feature statistics
 
@@ -56,6 +66,18 @@ def dense_structure(edge_index: Tensor, n_graphs: int, nodes: int) -> Tensor:
     graph = edge_index[0] // nodes
     s[graph, edge_index[0] % nodes, edge_index[1] % nodes] = 1.0
     return s
+
+
+def subtract_structure(s_: Tensor, edges: Tensor) -> Tensor:
+    """``s_ - dense_structure(...)`` in place, for ``s_ [N, W*A, W*A]`` of the windows whose
+    edges (no self loops) are ``edges [N, W, receiver, sender]``."""
+    n, window, n_agents, _ = edges.shape
+    blocks = s_.view(n, window, n_agents, window, n_agents)  # [source step, agent, target ...]
+    blocks.diagonal(0, 1, 3).sub_(edges.permute(0, 3, 2, 1))  # [N, sender, receiver, step]
+    if window > 1:
+        blocks[:, :-1, :, 1:].diagonal(0, 1, 3).diagonal(0, 1, 2).sub_(1.0)  # (i, t) -> (i, t+1)
+        blocks[:, 1:, :, :-1].diagonal(0, 1, 3).diagonal(0, 1, 2).sub_(1.0)
+    return s_
 
 
 def gcn_adjacency(edge_index: Tensor, num_nodes: int, self_loops: bool = True) -> Tensor:
@@ -86,6 +108,80 @@ def gcn_adjacency(edge_index: Tensor, num_nodes: int, self_loops: bool = True) -
             size=(num_nodes, num_nodes),
             check_invariants=False,  # valid by construction; opting out silences a warning
         )
+
+
+class BlockAdjacency:
+    """:func:`gcn_adjacency`'s weights (with self loops) for windows ``[N, W, A, A]``, in blocks.
+
+    A window graph's edges join agents within a step or one agent to itself one step
+    apart, so its ``A * W``-node adjacency is ``W`` blocks of ``A x A`` (communication and
+    self loops, ``within``) plus the temporal off-diagonals (``across``). Propagating
+    through the blocks is a batched ``A x A`` product and two shifted multiply-adds,
+    cheaper than a sparse product over the batch or a dense ``[N, A*W, A*W]`` one.
+    """
+
+    def __init__(self, adjacency: Tensor) -> None:
+        window, n_agents = adjacency.shape[1], adjacency.shape[-1]
+        edges = adjacency.float()  # [N, W, receiver, sender]
+        edges.diagonal(0, -2, -1).zero_()  # no self-hearing
+        degree = edges.sum(-1) + temporal_degree(window, adjacency.device)  # >= 1
+        inv_sqrt = degree.pow_(-0.5)
+        self.edges = edges
+        eye = torch.eye(n_agents, device=adjacency.device)
+        self.within = (inv_sqrt.unsqueeze(-1) * inv_sqrt.unsqueeze(-2)) * (edges + eye)
+        self.across = (inv_sqrt[:, 1:] * inv_sqrt[:, :-1]).unsqueeze(-1)  # [N, W-1, A, 1]
+
+    def propagate(self, h: Tensor) -> Tensor:
+        """``adj_t @ h`` for node features ``h [N * W * A, F]`` (node order as in a batch)."""
+        n, window, n_agents, _ = self.within.shape
+        blocks = h.view(n, window, n_agents, -1)
+        out = torch.bmm(self.within.view(n * window, n_agents, n_agents), blocks.flatten(0, 1))
+        out = out.view_as(blocks)
+        if window > 1:
+            out[:, 1:].addcmul_(self.across, blocks[:, :-1])
+            out[:, :-1].addcmul_(self.across, blocks[:, 1:])
+        return out.view_as(h)
+
+
+@functools.cache
+def temporal_degree(window: int, device: torch.device) -> Tensor:
+    """``[W, 1]``: a node's self loop plus its temporal edges (1 at the ends, 2 between)."""
+    degree = torch.full((window, 1), 3.0, device=device)
+    degree[0] -= 1.0
+    degree[-1] -= 1.0
+    return degree
+
+
+def check_plain_gcn(gcn: nn.Module) -> None:
+    """Raise TypeError unless ``gcn`` is a GCN that :func:`gcn_forward` reproduces."""
+    plain = (
+        isinstance(gcn, GCN)
+        and gcn.jk_mode is None
+        and not hasattr(gcn, "lin")
+        and (gcn.act is F.relu or isinstance(gcn.act, nn.ReLU))
+        and all(isinstance(norm, nn.Identity) for norm in gcn.norms)
+        and all(isinstance(conv, GCNConv) and not conv.normalize for conv in gcn.convs)
+    )
+    if not plain:
+        raise TypeError(f"not a plain ReLU GCN of GCNConv(normalize=False) layers: {gcn}")
+
+
+def gcn_forward(gcn: GCN, propagated: Tensor, blocks: BlockAdjacency) -> Tensor:
+    """``gcn(x, adj_t)`` in eval mode, given ``propagated = blocks.propagate(x)``.
+
+    Each layer is ``(adj_t @ x) W + b``, equal to PyG's ``adj_t @ (x W) + b`` up to
+    rounding, so GCNs reading the same input share its propagation and the bias comes
+    with the matrix product. ``BasicGNN.forward`` as PyGOD builds it (no norm layers, no
+    jumping knowledge, ReLU between layers, dropout off in eval); no grad (ReLU in place).
+    """
+    x = propagated
+    for i, conv in enumerate(gcn.convs):
+        if i:
+            x = blocks.propagate(x)
+        x = F.linear(x, conv.lin.weight, conv.bias)
+        if i < gcn.num_layers - 1:
+            x.relu_()
+    return x
 
 
 class GraphDetector(TemporalDetector):
@@ -182,7 +278,6 @@ class GraphDetector(TemporalDetector):
         self.loss_history_ = history
 
     def _score(self, messages: Tensor, adjacency: Tensor) -> Tensor:
-        self.model_.eval()
         n, w, a, _ = messages.shape
         node_scores = self._node_scores(self._graphs(messages, adjacency), n)
         return node_scores.view(n, w, a).mean(1)
@@ -263,6 +358,30 @@ class DominantDetector(GraphDetector):
             sigmoid_s=self.sigmoid_s,
             normalize=False,  # GCN layers get the normalised adj_t (gcn_adjacency)
         )
+
+    def _prepare_model(self) -> None:
+        model: DOMINANTBase = self.model_
+        for gcn in (model.shared_encoder, model.attr_decoder, model.struct_decoder.nn):
+            check_plain_gcn(gcn)
+
+    def _score(self, messages: Tensor, adjacency: Tensor) -> Tensor:
+        """:meth:`_node_scores` without building graphs: node features ``[N * W * A, F]``
+        through :class:`BlockAdjacency`, the structure error against the windows' edges."""
+        model: DOMINANTBase = self.model_
+        n, w, a, _ = messages.shape
+        x = node_features(messages, self.use_delta).view(n * w * a, -1) - self.feature_mean_
+        x.div_(self.feature_std_)
+        blocks = BlockAdjacency(adjacency)
+        emb = gcn_forward(model.shared_encoder, blocks.propagate(x), blocks)
+        shared = blocks.propagate(emb)  # both decoders start by propagating emb
+        x_ = gcn_forward(model.attr_decoder, shared, blocks)
+        h = gcn_forward(model.struct_decoder.nn, shared, blocks).view(n, w * a, -1)
+        s_ = torch.bmm(h, h.transpose(1, 2))
+        if model.struct_decoder.sigmoid_s:
+            s_.sigmoid_()
+        attr = torch.linalg.vector_norm(x_.sub_(x), dim=-1)
+        stru = torch.linalg.vector_norm(subtract_structure(s_, blocks.edges), dim=-1).view(-1)
+        return (self.weight * attr + (1 - self.weight) * stru).view(n, w, a).mean(1)
 
     def _node_scores(self, graphs: Batch, n_graphs: int) -> Tensor:
         model: DOMINANTBase = self.model_
