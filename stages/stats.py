@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from advcomm.cli import run, stage_args, stage_parser
+from advcomm.cli import logged_types, run, stage_args, stage_parser
 from advcomm.messages import read_log
 from advcomm.report.plots import saved_axes
 from advcomm.stats.thesis_tables import decay_by_row, thesis_statistics
@@ -24,8 +24,7 @@ def main() -> None:
     parser.add_argument("--figure", type=Path, required=True)
     args, params = stage_args(parser)
     logs = {
-        agent_type: read_log(args.logs / f"{agent_type}.npz")
-        for agent_type in ["cooperative", *params.agents.types, "omniscient"]
+        agent_type: read_log(args.logs / f"{agent_type}.npz") for agent_type in logged_types(params)
     }
 
     s = params.stats

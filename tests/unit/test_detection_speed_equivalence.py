@@ -3,13 +3,12 @@
 ``reference_dominant_scores`` is the scoring code from before issue 13: one ``Batch`` of
 window graphs, a sparse CSR ``adj_t`` through the backbone's own ``GCNConv`` layers, the
 structure rebuilt from ``edge_index``. It is frozen here, apart from the package's
-scoring code (only ``window_graphs`` is shared; ``test_detection_graphs.py`` checks it
-by brute force), so the fast path stays checked against the numbers the old one gave.
+scoring code (only ``window_graphs`` and ``gcn_adjacency``, which training still uses
+unchanged, are shared; ``test_detection_graphs.py`` checks them), so the fast path stays
+checked against the numbers the old one gave.
 """
 
 from __future__ import annotations
-
-import warnings
 
 import pytest
 import torch
@@ -20,28 +19,10 @@ from torch_geometric.nn import GCN
 from advcomm.comms import comms_adjacency
 from advcomm.detection import make_detector, window_graphs
 from advcomm.detection.base import TemporalDetector
-from advcomm.detection.gnn import DominantDetector, check_plain_gcn
+from advcomm.detection.gnn import DominantDetector, check_plain_gcn, gcn_adjacency
 
 W, A, D = 10, 6, 32  # the default detector's window and the benchmark's team / message size
 RTOL, ATOL = 1e-5, 1e-6
-
-
-def reference_gcn_adjacency(edge_index: Tensor, num_nodes: int, self_loops: bool) -> Tensor:
-    source, target = edge_index[0], edge_index[1]
-    if self_loops:
-        loop = torch.arange(num_nodes, device=edge_index.device)
-        source, target = torch.cat([source, loop]), torch.cat([target, loop])
-    degree = torch.bincount(target, minlength=num_nodes).float()
-    inv_sqrt = degree.pow(-0.5).masked_fill(degree == 0, 0.0)
-    weight = inv_sqrt[source] * inv_sqrt[target]
-    order = torch.argsort(target * num_nodes + source)
-    crow = torch.zeros(num_nodes + 1, dtype=torch.long, device=edge_index.device)
-    crow[1:] = torch.cumsum(torch.bincount(target, minlength=num_nodes), 0)
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message="Sparse CSR tensor support is in beta")
-        return torch.sparse_csr_tensor(
-            crow, source[order], weight[order], size=(num_nodes, num_nodes), check_invariants=True
-        )
 
 
 def reference_dense_structure(edge_index: Tensor, n_graphs: int, nodes: int) -> Tensor:
@@ -60,7 +41,7 @@ def reference_dominant_scores(
     n, w, a, _ = messages.shape
     graphs = window_graphs(messages, adjacency, use_delta=detector.use_delta)
     x = (graphs.x - detector.feature_mean_) / detector.feature_std_
-    adj_t = reference_gcn_adjacency(graphs.edge_index, graphs.num_nodes, True)
+    adj_t = gcn_adjacency(graphs.edge_index, graphs.num_nodes, True)
     nodes = x.shape[0] // n
     emb = model.shared_encoder(x, adj_t)
     x_ = model.attr_decoder(emb, adj_t)
