@@ -2,7 +2,8 @@
 
 The adversary is paid a constant reward, so its discounted return is known and far from
 the team's (an untrained team covers almost no targets): its critic must regress towards
-that return, while no team weight, actor or critic, changes. The value warm-up fits the
+that return, while no team weight, actor or critic, changes, and the team's likelihood
+terms carry the adversary's advantage. The value warm-up fits the
 adversary's critic before the first actor update without touching any actor weight.
 """
 
@@ -150,6 +151,11 @@ def test_adversary_critic_learns_its_own_return_and_the_team_stays_frozen(tmp_pa
         assert torch.equal(reward[:, :ADV], minibatch.get(("next", *keys.TASK_REWARD))[:, :ADV])
     targets = torch.cat([m.get((keys.GROUP, "value_target")) for m in probe.minibatches])
     assert targets[:, ADV].mean() > 2 * PAY > targets[:, :ADV].abs().mean()
+    # the team's likelihood terms carry the adversary's advantage: only its messages
+    # reach them, and the team's own value targets stay the team's (above)
+    for minibatch in probe.minibatches:
+        advantage = minibatch.get((keys.GROUP, "advantage"))
+        assert torch.equal(advantage[:, :ADV], advantage[:, ADV:].expand_as(advantage[:, :ADV]))
 
     # the adversary's value regresses towards its discounted return, not the team's
     returns = discounted_returns(first)

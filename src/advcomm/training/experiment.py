@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pickle
 import re
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -20,6 +20,7 @@ from advcomm.devices import resolve_device
 from advcomm.models.role_critic import RoleCriticConfig
 from advcomm.models.role_policy import Mode, RolePolicy, RolePolicyConfig
 from advcomm.params import ModelParams, TrainingParams
+from advcomm.training.adversary_ppo import AdversaryIppoConfig
 from advcomm.training.curves import CurveCallback, truncate_curve
 from advcomm.training.filter_flags import FilterFlagsInBatch
 from advcomm.training.task import AdvcommTask, scenario_roles
@@ -58,16 +59,19 @@ class TrainingSetup:
         return scenario_roles(self.scenario, dict(self.scenario_kwargs))
 
 
-def ippo_config() -> IppoConfig:
-    """BenchMARL's IPPO defaults, with a Normal (not TanhNormal) policy.
+def ippo_config(roles: Sequence[str] = (), mode: Mode = "cooperative") -> AdversaryIppoConfig:
+    """BenchMARL's IPPO defaults, with a Normal (not TanhNormal) policy and, in adversarial
+    mode, the adversary's advantage on the team's likelihood terms
+    (:mod:`advcomm.training.adversary_ppo`).
 
     TanhNormal's log-probability overflows once a policy saturates: a frozen cooperative
     policy fed faulty readings produced log-probs of 4e6 and a NaN PPO loss at the first
     update. A Normal policy with VMAS clamping the actions to their bounds stays finite.
     """
-    config = IppoConfig.get_from_yaml()
-    config.use_tanh_normal = False
-    return config
+    defaults = vars(IppoConfig.get_from_yaml())
+    return AdversaryIppoConfig(
+        **{**defaults, "use_tanh_normal": False}, roles=tuple(roles), mode=mode
+    )
 
 
 def experiment_config(setup: TrainingSetup, restore_file: Path | None) -> ExperimentConfig:
@@ -153,7 +157,7 @@ def build_experiment(
         callbacks = [*callbacks, FilterFlagsInBatch()]
     return Experiment(
         task=make_task(setup),
-        algorithm_config=ippo_config(),
+        algorithm_config=ippo_config(setup.roles, setup.mode),
         model_config=actor or actor_config(setup),
         critic_model_config=critic_config(setup),
         seed=setup.seed,
