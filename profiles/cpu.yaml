@@ -1,5 +1,6 @@
-# CPU reproduction profile: the whole DAG for one seed in under an hour on a 2-core CPU
-# (`make reproduce-cpu`). The thesis's scenarios, rules, learning rate and discount; what
+# CPU reproduction profile: the whole DAG for one seed in about 80 minutes on a 2-core CPU
+# (`make reproduce-cpu`; 60 adversary iterations, which fit an hour, left every VIP
+# adversary's curve flat: docs/decisions.md, "The CPU reproduction profile"). The thesis's scenarios, rules, learning rate and discount; what
 # the thesis leaves to the compute budget is cut: fewer environments, shorter VIP episodes
 # (250 steps, two waves of projectiles), smaller networks, fewer iterations and PPO epochs,
 # 32-episode logs and a 10-epoch detector.
@@ -15,8 +16,8 @@ training:
   checkpoint_every: 10
 schedule:
   cooperative_iterations: 120
-  adversary_iterations: 60
-  omniscient_iterations: 30
+  adversary_iterations: 100   # the thesis's own count
+  omniscient_iterations: 50
 collect:
   episodes: 32
 detection:

@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 import collections
+import shutil
+from pathlib import Path
 
 import pytest
 import torch
 
+import advcomm
+from advcomm.training import stage
 from advcomm.training.experiment import latest_checkpoint
 from advcomm.validation import InputFileError
 
@@ -61,3 +65,21 @@ def test_saved_values_are_moved_to_the_cpu():
     assert all(
         t.device.type == "cpu" and not t.requires_grad for t in (moved["a"][0], moved["a"][1][0])
     )
+
+
+def test_a_code_change_keys_a_fresh_checkpoint_folder(tmp_path, monkeypatch):
+    """A checkpoint is resumed only by the code that wrote it: editing any source file
+    changes the fingerprint, so the same settings get a new folder and the old is removed."""
+    package = tmp_path / "advcomm"
+    shutil.copytree(Path(advcomm.__file__).parent, package)
+    monkeypatch.setattr(advcomm, "__file__", str(package / "__init__.py"))
+    settings = {"lr": 0.1, "source_sha256": stage.source_fingerprint()}
+    before = stage.checkpoint_dir(tmp_path / "checkpoints", settings)
+    before.mkdir(parents=True)
+    assert stage.checkpoint_dir(tmp_path / "checkpoints", dict(settings)) == before
+
+    graph = package / "comms" / "graph.py"
+    graph.write_text(graph.read_text() + "\n# an edit\n")
+    edited = {**settings, "source_sha256": stage.source_fingerprint()}
+    after = stage.checkpoint_dir(tmp_path / "checkpoints", edited)
+    assert after != before and not before.exists()

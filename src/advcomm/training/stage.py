@@ -10,6 +10,7 @@ from pathlib import Path
 
 import mlflow
 
+import advcomm
 from advcomm.models.role_policy import Mode
 from advcomm.params import Params
 from advcomm.scenarios import scenario_class
@@ -23,11 +24,28 @@ def adversary_template(scenario: str) -> str:
     return scenario_class(scenario).adversary_template
 
 
+def source_fingerprint() -> str:
+    """A hash of every source file of the ``advcomm`` package.
+
+    It keys the checkpoints with the settings: a checkpoint is resumed only by the code
+    that wrote it, so a code change that DVC re-runs a training stage for trains afresh
+    instead of declaring the old run finished (an edit elsewhere in the package also
+    restarts an interrupted run: a lost partial run, never a stale result).
+    """
+    package = Path(advcomm.__file__).parent
+    digest = hashlib.sha256()
+    for path in sorted(package.rglob("*.py")):
+        digest.update(path.relative_to(package).as_posix().encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
 def checkpoint_dir(root: Path, setup: dict) -> Path:
     """``root/<hash of everything but the iteration count>``; other folders are removed.
 
     Raising the iteration count resumes from the last checkpoint; any other change
-    (lr, scenario, seed, ...) starts afresh instead of continuing a different run.
+    (lr, scenario, seed, the code: :func:`source_fingerprint`, ...) starts afresh instead
+    of continuing a different run.
     """
     digest = hashlib.sha256(json.dumps(setup, sort_keys=True).encode()).hexdigest()[:12]
     if root.is_dir():
@@ -64,13 +82,10 @@ def training_stage(
         "model": params.model.model_dump(),
         "training": params.training.model_dump(),
         "agent_params": dict(params.agents.params_of(agent_type)),
-        # in the checkpoint hash: a checkpoint of the earlier shared MLP critic cannot load
-        "critic": "per_role",
+        "source_sha256": source_fingerprint(),
     }
     if message_filter is not None:
         logged["message_filter"] = dict(message_filter)
-        # in the checkpoint hash: a run whose PPO re-scored the detector is not resumed
-        logged["filter_flags"] = "collected"
         logged["detector_sha256"] = hashlib.sha256(
             Path(message_filter["detector"]).read_bytes()
         ).hexdigest()
