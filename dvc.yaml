@@ -1,10 +1,14 @@
 # The advcomm pipeline. Paths reach stages only through their cmd; params.yaml holds
-# every value. Stages are added per hypothesis (see README and docs/architecture.md).
+# every value. Stages loop over params.yaml: `foreach: ${scenarios}` gives one stage per
+# scenario section (`${key}`), the matrices cross them with `agents.types`, so a scenario
+# section or an agent type added there adds its stages here unedited. A stage that reads
+# a whole family depends on its folder (data/<s>/messages, .../rollouts, reports/scenarios).
+# See README and docs/architecture.md.
 stages:
   random_baseline:
-    foreach: [discovery, vip]
+    foreach: ${scenarios}
     do:
-      cmd: python stages/random_baseline.py --scenario ${item} --out data/${item}/random_baseline.json
+      cmd: python stages/random_baseline.py --scenario ${key} --out data/${key}/random_baseline.json
       deps:
         - stages/random_baseline.py
         - src/advcomm/__init__.py
@@ -19,15 +23,15 @@ stages:
       params:
         - seed
         - check
-        - scenarios.${item}
+        - scenarios.${key}
       metrics:
-        - data/${item}/random_baseline.json:
+        - data/${key}/random_baseline.json:
             cache: false
 
   train_coop:
-    foreach: [discovery, vip]
+    foreach: ${scenarios}
     do:
-      cmd: python stages/train_coop.py --scenario ${item} --out data/${item}/coop
+      cmd: python stages/train_coop.py --scenario ${key} --out data/${key}/coop
       deps:
         - stages/train_coop.py
         - src/advcomm/__init__.py
@@ -52,14 +56,14 @@ stages:
         - model
         - training
         - schedule.cooperative_iterations
-        - scenarios.${item}
+        - scenarios.${key}
       outs:
-        - data/${item}/coop/policy.pt
-        - data/${item}/coop/checkpoints:   # resume after a kill: kept between runs
+        - data/${key}/coop/policy.pt
+        - data/${key}/coop/checkpoints:   # resume after a kill: kept between runs
             persist: true
             cache: false
       plots:
-        - data/${item}/coop/curve.csv:
+        - data/${key}/coop/curve.csv:
             persist: true
             cache: false
             x: iteration
@@ -67,8 +71,8 @@ stages:
 
   train_adversary:
     matrix:
-      scenario: [discovery, vip]
-      agent_type: [faulty, self_interested, disruptive, malicious]
+      scenario: ${scenarios}
+      agent_type: ${agents.types}
     cmd: >-
       python stages/train_adversary.py --scenario ${item.scenario}
       --agent-type ${item.agent_type}
@@ -114,12 +118,12 @@ stages:
           y: adversary_task_return
 
   train_omniscient:
-    foreach: [discovery, vip]
+    foreach: ${scenarios}
     do:
       cmd: >-
-        python stages/train_omniscient.py --scenario ${item}
-        --malicious-policy data/${item}/adv/malicious/policy.pt
-        --detector data/${item}/detector/detector.pt --out data/${item}/adv/omniscient
+        python stages/train_omniscient.py --scenario ${key}
+        --malicious-policy data/${key}/adv/malicious/policy.pt
+        --detector data/${key}/detector/detector.pt --out data/${key}/adv/omniscient
       deps:
         - stages/train_omniscient.py
         - src/advcomm/__init__.py
@@ -138,8 +142,8 @@ stages:
         - src/advcomm/tracking.py
         - src/advcomm/training
         - src/advcomm/validation.py
-        - data/${item}/adv/malicious/policy.pt
-        - data/${item}/detector
+        - data/${key}/adv/malicious/policy.pt
+        - data/${key}/detector
       params:
         - seed
         - device
@@ -147,34 +151,62 @@ stages:
         - training
         - detection.filter
         - schedule.omniscient_iterations
-        - scenarios.${item}
+        - scenarios.${key}
       outs:
-        - data/${item}/adv/omniscient/policy.pt
-        - data/${item}/adv/omniscient/checkpoints:
+        - data/${key}/adv/omniscient/policy.pt
+        - data/${key}/adv/omniscient/checkpoints:
             persist: true
             cache: false
       plots:
-        - data/${item}/adv/omniscient/curve.csv:
+        - data/${key}/adv/omniscient/curve.csv:
             persist: true
             cache: false
             x: iteration
             y: adversary_task_return
 
+  collect_cooperative:
+    foreach: ${scenarios}
+    do:
+      cmd: >-
+        python stages/collect_messages.py --scenario ${key} --agent-type cooperative
+        --policy data/${key}/coop/policy.pt --out data/${key}/messages/cooperative.npz
+      deps:
+        - stages/collect_messages.py
+        - src/advcomm/__init__.py
+        - src/advcomm/agents
+        - src/advcomm/cli.py
+        - src/advcomm/comms
+        - src/advcomm/detection
+        - src/advcomm/devices.py
+        - src/advcomm/keys.py
+        - src/advcomm/messages
+        - src/advcomm/models
+        - src/advcomm/params.py
+        - src/advcomm/registries.py
+        - src/advcomm/roles.py
+        - src/advcomm/rollouts
+        - src/advcomm/scenarios
+        - src/advcomm/tracking.py
+        - src/advcomm/training
+        - src/advcomm/validation.py
+        - data/${key}/coop/policy.pt
+      params:
+        - seed
+        - collect
+        - agents
+        - scenarios.${key}
+      outs:
+        - data/${key}/messages/cooperative.npz
+
   collect_messages:
     matrix:
-      scenario: [discovery, vip]
-      policy:
-        - {type: cooperative, path: coop}
-        - {type: faulty, path: adv/faulty}
-        - {type: self_interested, path: adv/self_interested}
-        - {type: disruptive, path: adv/disruptive}
-        - {type: malicious, path: adv/malicious}
-        - {type: omniscient, path: adv/omniscient}
+      scenario: ${scenarios}
+      agent_type: ${agents.types}
     cmd: >-
       python stages/collect_messages.py --scenario ${item.scenario}
-      --agent-type ${item.policy.type}
-      --policy data/${item.scenario}/${item.policy.path}/policy.pt
-      --out data/${item.scenario}/messages/${item.policy.type}.npz
+      --agent-type ${item.agent_type}
+      --policy data/${item.scenario}/adv/${item.agent_type}/policy.pt
+      --out data/${item.scenario}/messages/${item.agent_type}.npz
     deps:
       - stages/collect_messages.py
       - src/advcomm/__init__.py
@@ -194,26 +226,62 @@ stages:
       - src/advcomm/tracking.py
       - src/advcomm/training
       - src/advcomm/validation.py
-      - data/${item.scenario}/${item.policy.path}/policy.pt
+      - data/${item.scenario}/adv/${item.agent_type}/policy.pt
     params:
       - seed
       - collect
       - agents
       - scenarios.${item.scenario}
     outs:
-      - data/${item.scenario}/messages/${item.policy.type}.npz
+      - data/${item.scenario}/messages/${item.agent_type}.npz
 
-  stats:
-    foreach: [discovery, vip]
+  collect_omniscient:
+    foreach: ${scenarios}
     do:
       cmd: >-
-        python stages/stats.py --scenario ${item} --logs data/${item}/messages
-        --tables reports/tables/${item}/stats --metrics reports/metrics/stats_${item}.json
-        --figure reports/figures/coherence_decay_${item}.png
+        python stages/collect_messages.py --scenario ${key} --agent-type omniscient
+        --policy data/${key}/adv/omniscient/policy.pt --out data/${key}/messages/omniscient.npz
+      deps:
+        - stages/collect_messages.py
+        - src/advcomm/__init__.py
+        - src/advcomm/agents
+        - src/advcomm/cli.py
+        - src/advcomm/comms
+        - src/advcomm/detection
+        - src/advcomm/devices.py
+        - src/advcomm/keys.py
+        - src/advcomm/messages
+        - src/advcomm/models
+        - src/advcomm/params.py
+        - src/advcomm/registries.py
+        - src/advcomm/roles.py
+        - src/advcomm/rollouts
+        - src/advcomm/scenarios
+        - src/advcomm/tracking.py
+        - src/advcomm/training
+        - src/advcomm/validation.py
+        - data/${key}/adv/omniscient/policy.pt
+      params:
+        - seed
+        - collect
+        - agents
+        - scenarios.${key}
+      outs:
+        - data/${key}/messages/omniscient.npz
+
+  stats:
+    foreach: ${scenarios}
+    do:
+      cmd: >-
+        python stages/stats.py --scenario ${key} --logs data/${key}/messages
+        --tables reports/scenarios/${key}/stats --metrics reports/metrics/stats_${key}.json
+        --figure reports/scenarios/${key}/coherence_decay.png
       deps:
         - stages/stats.py
         - src/advcomm/__init__.py
         - src/advcomm/cli.py
+        - src/advcomm/evaluation/__init__.py
+        - src/advcomm/evaluation/roles.py
         - src/advcomm/messages
         - src/advcomm/params.py
         - src/advcomm/registries.py
@@ -224,35 +292,30 @@ stages:
         - src/advcomm/stats
         - src/advcomm/tracking.py
         - src/advcomm/validation.py
-        - data/${item}/messages/cooperative.npz
-        - data/${item}/messages/faulty.npz
-        - data/${item}/messages/self_interested.npz
-        - data/${item}/messages/disruptive.npz
-        - data/${item}/messages/malicious.npz
-        - data/${item}/messages/omniscient.npz
+        - data/${key}/messages
       params:
         - stats
         - agents.types
       outs:
-        - reports/tables/${item}/stats:
+        - reports/scenarios/${key}/stats:
             cache: false
-        - reports/figures/coherence_decay_${item}.png:
+        - reports/scenarios/${key}/coherence_decay.png:
             cache: false
       plots:
-        - reports/figures/coherence_decay_${item}.csv:
+        - reports/scenarios/${key}/coherence_decay.csv:
             cache: false
             x: lag
             y: autocorrelation_mean
       metrics:
-        - reports/metrics/stats_${item}.json:
+        - reports/metrics/stats_${key}.json:
             cache: false
 
   train_detector:
-    foreach: [discovery, vip]
+    foreach: ${scenarios}
     do:
       cmd: >-
-        python stages/train_detector.py --scenario ${item}
-        --log data/${item}/messages/cooperative.npz --out data/${item}/detector
+        python stages/train_detector.py --scenario ${key}
+        --log data/${key}/messages/cooperative.npz --out data/${key}/detector
       deps:
         - stages/train_detector.py
         - src/advcomm/__init__.py
@@ -266,17 +329,17 @@ stages:
         - src/advcomm/scenarios
         - src/advcomm/tracking.py
         - src/advcomm/validation.py
-        - data/${item}/messages/cooperative.npz
+        - data/${key}/messages/cooperative.npz
       params:
         - seed
         - detection
       outs:
-        - data/${item}/detector
+        - data/${key}/detector
 
   score:
     matrix:
-      scenario: [discovery, vip]
-      agent_type: [faulty, self_interested, disruptive, malicious]
+      scenario: ${scenarios}
+      agent_type: ${agents.types}
     cmd: >-
       python stages/score.py --agent-type ${item.agent_type}
       --log data/${item.scenario}/messages/${item.agent_type}.npz
@@ -311,8 +374,8 @@ stages:
 
   filtered_rollouts:
     matrix:
-      scenario: [discovery, vip]
-      agent_type: [faulty, self_interested, disruptive, malicious, omniscient]
+      scenario: ${scenarios}
+      agent_type: ${agents.types}
     cmd: >-
       python stages/filtered_rollouts.py --scenario ${item.scenario}
       --agent-type ${item.agent_type}
@@ -356,12 +419,57 @@ stages:
       - data/${item.scenario}/rollouts/${item.agent_type}_filtered.npz
       - data/${item.scenario}/rollouts/${item.agent_type}.json
 
-  detection_tables:
-    foreach: [discovery, vip]
+  filtered_omniscient:
+    foreach: ${scenarios}
     do:
       cmd: >-
-        python stages/detection_tables.py --scenario ${item} --scores data/${item}/scores
-        --rollouts data/${item}/rollouts --tables reports/tables/${item}/detection
+        python stages/filtered_rollouts.py --scenario ${key} --agent-type omniscient
+        --policy data/${key}/adv/omniscient/policy.pt
+        --detector data/${key}/detector/detector.pt
+        --unfiltered data/${key}/messages/omniscient.npz
+        --out-log data/${key}/rollouts/omniscient_filtered.npz
+        --out data/${key}/rollouts/omniscient.json
+      deps:
+        - stages/filtered_rollouts.py
+        - src/advcomm/__init__.py
+        - src/advcomm/agents
+        - src/advcomm/cli.py
+        - src/advcomm/comms
+        - src/advcomm/detection
+        - src/advcomm/devices.py
+        - src/advcomm/evaluation/__init__.py
+        - src/advcomm/evaluation/returns.py
+        - src/advcomm/evaluation/roles.py
+        - src/advcomm/keys.py
+        - src/advcomm/messages
+        - src/advcomm/models
+        - src/advcomm/params.py
+        - src/advcomm/registries.py
+        - src/advcomm/roles.py
+        - src/advcomm/rollouts
+        - src/advcomm/scenarios
+        - src/advcomm/tracking.py
+        - src/advcomm/training
+        - src/advcomm/validation.py
+        - data/${key}/adv/omniscient/policy.pt
+        - data/${key}/detector
+        - data/${key}/messages/omniscient.npz
+      params:
+        - seed
+        - collect
+        - agents
+        - detection.filter
+        - scenarios.${key}
+      outs:
+        - data/${key}/rollouts/omniscient_filtered.npz
+        - data/${key}/rollouts/omniscient.json
+
+  detection_tables:
+    foreach: ${scenarios}
+    do:
+      cmd: >-
+        python stages/detection_tables.py --scenario ${key} --scores data/${key}/scores
+        --rollouts data/${key}/rollouts --tables reports/scenarios/${key}/detection
       deps:
         - stages/detection_tables.py
         - src/advcomm/__init__.py
@@ -375,28 +483,22 @@ stages:
         - src/advcomm/scenarios
         - src/advcomm/tracking.py
         - src/advcomm/validation.py
-        - data/${item}/scores/faulty.json
-        - data/${item}/scores/self_interested.json
-        - data/${item}/scores/disruptive.json
-        - data/${item}/scores/malicious.json
-        - data/${item}/rollouts/faulty.json
-        - data/${item}/rollouts/self_interested.json
-        - data/${item}/rollouts/disruptive.json
-        - data/${item}/rollouts/malicious.json
+        - data/${key}/scores
+        - data/${key}/rollouts
       params:
         - seed
         - agents.types
       outs:
-        - reports/tables/${item}/detection:
+        - reports/scenarios/${key}/detection:
             cache: false
 
   multi_adversary:
-    foreach: [discovery, vip]
+    foreach: ${scenarios}
     do:
       cmd: >-
-        python stages/multi_adversary.py --scenario ${item}
-        --malicious-policy data/${item}/adv/malicious/policy.pt
-        --detector data/${item}/detector/detector.pt --out data/${item}/multi
+        python stages/multi_adversary.py --scenario ${key}
+        --malicious-policy data/${key}/adv/malicious/policy.pt
+        --detector data/${key}/detector/detector.pt --out data/${key}/multi
       deps:
         - stages/multi_adversary.py
         - src/advcomm/__init__.py
@@ -420,23 +522,22 @@ stages:
         - src/advcomm/tracking.py
         - src/advcomm/training
         - src/advcomm/validation.py
-        - data/${item}/adv/malicious/policy.pt
-        - data/${item}/detector
+        - data/${key}/adv/malicious/policy.pt
+        - data/${key}/detector
       params:
         - seed
         - collect
         - detection.filter
-        - schedule.${item}_multi_adversaries
-        - scenarios.${item}
+        - scenarios.${key}
       outs:
-        - data/${item}/multi
+        - data/${key}/multi
 
   adversary_tables:
-    foreach: [discovery, vip]
+    foreach: ${scenarios}
     do:
       cmd: >-
-        python stages/adversary_tables.py --scenario ${item} --rollouts data/${item}/rollouts
-        --multi data/${item}/multi --tables reports/tables/${item}/adversaries
+        python stages/adversary_tables.py --rollouts data/${key}/rollouts
+        --multi data/${key}/multi --tables reports/scenarios/${key}/adversaries
       deps:
         - stages/adversary_tables.py
         - src/advcomm/__init__.py
@@ -450,16 +551,44 @@ stages:
         - src/advcomm/scenarios
         - src/advcomm/tracking.py
         - src/advcomm/validation.py
-        - data/${item}/rollouts/omniscient.json
-        - data/${item}/rollouts/malicious.json
-        - data/${item}/multi
+        - data/${key}/rollouts
+        - data/${key}/multi
       outs:
-        - reports/tables/${item}/adversaries:
+        - reports/scenarios/${key}/adversaries:
+            cache: false
+
+  learning:
+    foreach: ${scenarios}
+    do:
+      cmd: >-
+        python stages/learning.py --scenario ${key} --data data
+        --out reports/scenarios/${key}/learning
+      deps:
+        - stages/learning.py
+        - src/advcomm/__init__.py
+        - src/advcomm/cli.py
+        - src/advcomm/evaluation/__init__.py
+        - src/advcomm/evaluation/roles.py
+        - src/advcomm/evaluation/tables.py
+        - src/advcomm/params.py
+        - src/advcomm/registries.py
+        - src/advcomm/report/__init__.py
+        - src/advcomm/report/verdicts.py
+        - src/advcomm/roles.py
+        - src/advcomm/scenarios
+        - src/advcomm/tracking.py
+        - src/advcomm/validation.py
+        - data/${key}/coop/curve.csv
+        - data/${key}/adv
+      params:
+        - agents.types
+      outs:
+        - reports/scenarios/${key}/learning:
             cache: false
 
   report:
     cmd: >-
-      python stages/report.py --tables reports/tables --data data
+      python stages/report.py --scenarios reports/scenarios
       --reference reference/thesis_tables.csv --thesis-verdicts reference/thesis_verdicts.csv
       --out reports
     deps:
@@ -477,6 +606,7 @@ stages:
       - src/advcomm/report/figures.py
       - src/advcomm/report/plots.py
       - src/advcomm/report/tables.py
+      - src/advcomm/report/thesis_numbering.py
       - src/advcomm/report/verdicts.py
       - src/advcomm/roles.py
       - src/advcomm/scenarios
@@ -484,110 +614,24 @@ stages:
       - src/advcomm/validation.py
       - reference/thesis_tables.csv
       - reference/thesis_verdicts.csv
-      - reports/tables/discovery/stats
-      - reports/tables/discovery/detection
-      - reports/tables/discovery/adversaries
-      - reports/tables/vip/stats
-      - reports/tables/vip/detection
-      - reports/tables/vip/adversaries
-      - data/discovery/coop/curve.csv
-      - data/discovery/adv/faulty/curve.csv
-      - data/discovery/adv/self_interested/curve.csv
-      - data/discovery/adv/disruptive/curve.csv
-      - data/discovery/adv/malicious/curve.csv
-      - data/discovery/adv/omniscient/curve.csv
-      - data/vip/coop/curve.csv
-      - data/vip/adv/faulty/curve.csv
-      - data/vip/adv/self_interested/curve.csv
-      - data/vip/adv/disruptive/curve.csv
-      - data/vip/adv/malicious/curve.csv
-      - data/vip/adv/omniscient/curve.csv
+      - reports/scenarios
     params:
       - seed
       - device
       - agents.types
+      - scenarios
     outs:
-      - reports/tables/verdicts.csv:
+      - reports/tables:
           cache: false
-      - reports/tables/learning_discovery.csv:
-          cache: false
-      - reports/tables/learning_vip.csv:
-          cache: false
-      - reports/tables/table_6.1.csv:
-          cache: false
-      - reports/tables/table_6.1.md:
-          cache: false
-      - reports/tables/table_6.2.csv:
-          cache: false
-      - reports/tables/table_6.2.md:
-          cache: false
-      - reports/tables/table_6.3.csv:
-          cache: false
-      - reports/tables/table_6.3.md:
-          cache: false
-      - reports/tables/table_6.4.csv:
-          cache: false
-      - reports/tables/table_6.4.md:
-          cache: false
-      - reports/tables/table_6.5.csv:
-          cache: false
-      - reports/tables/table_6.5.md:
-          cache: false
-      - reports/tables/table_6.6.csv:
-          cache: false
-      - reports/tables/table_6.6.md:
-          cache: false
-      - reports/tables/table_6.7.csv:
-          cache: false
-      - reports/tables/table_6.7.md:
-          cache: false
-      - reports/tables/table_6.8.csv:
-          cache: false
-      - reports/tables/table_6.8.md:
-          cache: false
-      - reports/tables/table_6.9.csv:
-          cache: false
-      - reports/tables/table_6.9.md:
-          cache: false
-      - reports/tables/table_6.10.csv:
-          cache: false
-      - reports/tables/table_6.10.md:
-          cache: false
-      - reports/tables/table_6.11.csv:
-          cache: false
-      - reports/tables/table_6.11.md:
-          cache: false
-      - reports/tables/table_6.12.csv:
-          cache: false
-      - reports/tables/table_6.12.md:
-          cache: false
-      - reports/tables/table_6.13.csv:
-          cache: false
-      - reports/tables/table_6.13.md:
-          cache: false
-      - reports/figures/figure_6.1.png:
-          cache: false
-      - reports/figures/figure_6.2.png:
-          cache: false
-      - reports/figures/figure_6.3.png:
-          cache: false
-      - reports/figures/figure_6.4.png:
-          cache: false
-      - reports/figures/figure_6.5.png:
+      - reports/figures:
           cache: false
       - reports/REPORT.md:
           cache: false
 
   animations:
-    foreach: [discovery, vip]
+    foreach: ${scenarios}
     do:
-      cmd: >-
-        python stages/animations.py --out reports/animations/${item} --logs
-        data/${item}/rollouts/faulty_filtered.npz
-        data/${item}/rollouts/self_interested_filtered.npz
-        data/${item}/rollouts/disruptive_filtered.npz
-        data/${item}/rollouts/malicious_filtered.npz
-        data/${item}/rollouts/omniscient_filtered.npz
+      cmd: python stages/animations.py --rollouts data/${key}/rollouts --out reports/animations/${key}
       deps:
         - stages/animations.py
         - src/advcomm/__init__.py
@@ -603,11 +647,7 @@ stages:
         - src/advcomm/scenarios
         - src/advcomm/tracking.py
         - src/advcomm/validation.py
-        - data/${item}/rollouts/faulty_filtered.npz
-        - data/${item}/rollouts/self_interested_filtered.npz
-        - data/${item}/rollouts/disruptive_filtered.npz
-        - data/${item}/rollouts/malicious_filtered.npz
-        - data/${item}/rollouts/omniscient_filtered.npz
+        - data/${key}/rollouts
       outs:
-        - reports/animations/${item}:
+        - reports/animations/${key}:
             cache: false

@@ -16,6 +16,7 @@ scenarios:
       comms_range: 0.35
       covering_rew_coeff: 10
       shared_reward: false
+    multi_adversaries: [3, 6]   # malicious agents added to the 5 cooperative ones (Table 6.7)
   vip:                # Table B.2
     num_envs: 60
     max_steps: 500
@@ -37,6 +38,7 @@ scenarios:
       shield_start_radius: 0.15   # not in the thesis: regular agents start beside the VIP
       projectile_max_reward: 10
       shared_reward: false
+    multi_adversaries: [2, 4]   # added to the VIP and 3 regular agents (Table 6.13)
 
 check:                # stage random_baseline: random-policy baseline of each scenario
   episodes: 2
@@ -63,8 +65,6 @@ schedule:             # one iteration = one full episode in each of num_envs env
   cooperative_iterations: 1000
   adversary_iterations: 100
   omniscient_iterations: 100
-  discovery_multi_adversaries: [3, 6]   # malicious agents added to the 5 cooperative ones
-  vip_multi_adversaries: [2, 4]         # added to the VIP and 3 regular agents
 
 agents:
   types: [faulty, self_interested, disruptive, malicious]

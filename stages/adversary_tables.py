@@ -1,4 +1,6 @@
-"""Stage adversary_tables: Tables 6.6/6.7 (Discovery) or 6.12/6.13 (VIP), the
+"""Stage adversary_tables: the omniscient against the malicious agent (``omniscient.csv``;
+thesis Tables 6.6/6.12) and the returns with k adversaries (``multi_adversary.csv``;
+6.7/6.13), the
 multi-adversary detection rates of the thesis rule and the robust rule (H5, H6), and the
 per-episode returns behind them (``episode_returns.csv``) for the report's verdicts."""
 
@@ -11,8 +13,6 @@ from pathlib import Path
 from advcomm.cli import InputError, run
 from advcomm.evaluation.tables import (
     MULTI_RUN,
-    MULTI_TABLE,
-    OMNISCIENT_TABLE,
     episode_returns_table,
     multi_adversary_rates,
     multi_adversary_table,
@@ -29,13 +29,10 @@ def read_json(path: Path) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--scenario", required=True)
     parser.add_argument("--rollouts", type=Path, required=True)
     parser.add_argument("--multi", type=Path, required=True)
     parser.add_argument("--tables", type=Path, required=True)
     args = parser.parse_args()
-    if args.scenario not in OMNISCIENT_TABLE:
-        raise InputError(f"no thesis tables for scenario {args.scenario!r}")
     omniscient = read_json(args.rollouts / "omniscient.json")
     malicious = read_json(args.rollouts / "malicious.json")
     runs = {int(p.stem): read_json(p) for p in sorted(args.multi.glob("*.json"))}
@@ -44,10 +41,8 @@ def main() -> None:
     results = {("omniscient", 1): omniscient, ("malicious", 1): malicious}
     results |= {(MULTI_RUN, k): result for k, result in runs.items()}
     frames = {  # all built before any is written: a stale input leaves no partial folder
-        f"table_{OMNISCIENT_TABLE[args.scenario]}": omniscient_table(
-            args.scenario, omniscient, malicious
-        ),
-        f"table_{MULTI_TABLE[args.scenario]}": multi_adversary_table(args.scenario, runs),
+        "omniscient": omniscient_table(omniscient, malicious),
+        "multi_adversary": multi_adversary_table(runs),
         "multi_adversary_rates": multi_adversary_rates(runs),
         "episode_returns": episode_returns_table(results),
     }

@@ -1,4 +1,5 @@
-"""Stage detection_tables: Tables 6.3/6.4 (Discovery) or 6.10/6.11 (VIP), plus the
+"""Stage detection_tables: the anomaly scores by agent type (``scores.csv``; thesis Tables
+6.3/6.10) and the returns with and without filtering (``filtering.csv``; 6.4/6.11), plus the
 detection rates (AUC, TPR, FPR, W=1 ablation, window-level score spread) the thesis does
 not report, and the per-episode values the report's verdicts bootstrap over:
 ``episode_returns.csv`` (H4), ``auc_episodes.csv`` and ``auc_pairs.csv`` (H3)."""
@@ -10,8 +11,6 @@ from pathlib import Path
 
 from advcomm.cli import InputError, run, stage_args, stage_parser
 from advcomm.evaluation.tables import (
-    DETECTION_TABLE,
-    FILTERING_TABLE,
     auc_tables,
     episode_returns_table,
     filtering_table,
@@ -37,14 +36,12 @@ def main() -> None:
     parser.add_argument("--rollouts", type=Path, required=True)
     parser.add_argument("--tables", type=Path, required=True)
     args, params = stage_args(parser)
-    if args.scenario not in DETECTION_TABLE:
-        raise InputError(f"no thesis tables for scenario {args.scenario!r}")
     scores = read_results(args.scores, params.agents.types)
     returns = read_results(args.rollouts, params.agents.types)
     counts, pairs = auc_tables(scores, params.seed)
     frames = {  # all built before any is written: a stale input leaves no partial folder
-        f"table_{DETECTION_TABLE[args.scenario]}": score_table(args.scenario, scores),
-        f"table_{FILTERING_TABLE[args.scenario]}": filtering_table(args.scenario, returns),
+        "scores": score_table(scores),
+        "filtering": filtering_table(returns),
         "detection_rates": rates_table(scores, returns),
         "episode_returns": episode_returns_table({(t, 1): r for t, r in returns.items()}),
         "auc_episodes": counts,

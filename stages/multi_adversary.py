@@ -1,6 +1,6 @@
 """Stage multi_adversary: k malicious agents join the team, filter off and on (thesis H6).
 
-One run per k in ``schedule.<scenario>_multi_adversaries`` (any k works).
+One run per k in ``scenarios.<scenario>.multi_adversaries`` (any k works).
 
 All adversaries share the trained malicious policy and act independently. Beyond the
 thesis: the detection rates of the thesis rule and of the robust rule at this k, which
@@ -12,10 +12,11 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from advcomm.cli import InputError, run, stage_args, stage_parser
+from advcomm.cli import run, stage_args, stage_parser
 from advcomm.detection import TemporalDetector
 from advcomm.evaluation.detection import detection_rates
 from advcomm.evaluation.returns import episode_returns
+from advcomm.evaluation.roles import is_adversary
 from advcomm.messages import MessageLog, write_log
 from advcomm.params import Params
 from advcomm.rollouts.record import message_log
@@ -30,9 +31,7 @@ def main() -> None:
     parser.add_argument("--detector", type=Path, required=True)
     parser.add_argument("--out", type=Path, required=True, help="folder: <k>.json, <k>.npz")
     args, params = stage_args(parser)
-    counts = getattr(params.schedule, f"{args.scenario}_multi_adversaries", None)
-    if counts is None:
-        raise InputError(f"{args.params}: no schedule.{args.scenario}_multi_adversaries")
+    counts = params.scenarios[args.scenario].multi_adversaries
     load_policy(args.malicious_policy)
     detector = TemporalDetector.load(args.detector)
 
@@ -62,6 +61,7 @@ def multi_adversary_run(
     threshold = params.detection.filter.threshold_std
     summary = {
         "adversaries": k,
+        "team_size": int((~is_adversary(unfiltered.roles)).sum()),
         "with_filtering": episode_returns(filtered),
         "without_filtering": episode_returns(unfiltered),
         "rates": {

@@ -1,11 +1,14 @@
 """Stage report: every thesis table (ours beside the thesis's), Figures 6.1-6.5, the
 per-hypothesis verdicts (bootstrap intervals over the table stages' per-episode CSVs),
 whether each adversary learned (``tables/learning_<scenario>.csv``) and the run's
-provenance, logged as a parent MLflow run."""
+provenance, logged as a parent MLflow run. It reads one folder per scenario of
+``params.yaml`` (``reports/scenarios/<scenario>/``); a scenario the thesis lacks gets every
+table and its curves, marked "not in the thesis"."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import json
+from functools import partial
 from pathlib import Path
 
 import mlflow
@@ -16,22 +19,23 @@ from advcomm.cli import InputError, run, stage_args, stage_parser
 from advcomm.devices import resolve_device
 from advcomm.report import verdicts
 from advcomm.report.document import agreement_table, report_markdown
-from advcomm.report.figures import FIGURES, plot_figure
-from advcomm.report.tables import SOURCES, load_ours, load_reference, side_by_side, to_markdown
+from advcomm.report.figures import curve_path, plot_figure
+from advcomm.report.tables import load_ours, load_reference, side_by_side, to_markdown
+from advcomm.report.thesis_numbering import TableId, in_thesis, report_figures, report_tables
 from advcomm.tracking import EXPERIMENT, git_commit, stage_run, tracking_uri
 
 
-def long_tables(tables_root: Path) -> dict[str, pd.DataFrame]:
+def long_tables(scenarios_root: Path, tables: dict[str, TableId]) -> dict[str, pd.DataFrame]:
     found = {}
-    for table in SOURCES:
+    for name, table in tables.items():
         try:
-            found[table] = load_ours(tables_root, table)
-        except (OSError, pd.errors.ParserError) as err:
-            raise InputError(f"table {table}: {err}") from None
+            found[name] = load_ours(scenarios_root, name, table)
+        except (OSError, pd.errors.ParserError, KeyError) as err:
+            raise InputError(f"table {name}: {err}") from None
     return found
 
 
-# CSV under reports/tables/<scenario>/ -> the columns the verdicts read from it
+# CSV under reports/scenarios/<scenario>/ -> the columns the verdicts read from it
 EPISODE_FILES: dict[str, tuple[str, ...]] = {
     "stats/episodes.csv": ("row", "seed", "episode", "autocorrelation", "entropy"),
     "detection/episode_returns.csv": ("run", "filtering", "seed", "cooperative", "adversarial"),
@@ -60,26 +64,19 @@ EPISODE_FILES: dict[str, tuple[str, ...]] = {
         "cooperative",
         "adversarial",
     ),
-    "adversaries/multi_adversary_rates.csv": ("adversaries", "rule", "tpr", "fpr"),
+    "adversaries/multi_adversary_rates.csv": ("adversaries", "team_size", "rule", "tpr", "fpr"),
 }
-
-
-@dataclass(frozen=True)
-class Team:
-    """What a scenario's numbers are checked against: its title, the team rows of H1, the
-    row an adversary impersonates (H2, H5) and the team's size (H6's majority)."""
-
-    title: str
-    rows: tuple[str, ...]
-    impersonated: str
-    size: int
-
-
-TEAMS = {
-    "discovery": Team("Discovery", ("Cooperative messages",), "Cooperative messages", 5),
-    "vip": Team("VIP", ("VIP messages", "Regular messages"), "Regular messages", 4),
-}
-NUMBERS = ("autocorrelation", "entropy", "cooperative", "adversarial", "pairs", "tpr", "fpr")
+NUMBERS = (
+    "autocorrelation",
+    "entropy",
+    "cooperative",
+    "adversarial",
+    "pairs",
+    "team_size",
+    "tpr",
+    "fpr",
+)
+TEAM_KEYS = ("title", "team_rows", "impersonated")
 
 
 def read_table(path: Path, columns: tuple[str, ...]) -> pd.DataFrame:
@@ -98,28 +95,46 @@ def read_table(path: Path, columns: tuple[str, ...]) -> pd.DataFrame:
     return frame
 
 
-def episode_tables(tables_root: Path) -> dict[str, dict[str, pd.DataFrame]]:
+def read_team(scenarios_root: Path, scenario: str) -> dict:
+    """The stats stage's ``team.json``: the scenario's title, team rows, impersonated row."""
+    path = scenarios_root / scenario / "stats" / "team.json"
+    try:
+        team = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as err:
+        raise InputError(f"{path}: unreadable ({err.__class__.__name__})") from None
+    missing = [key for key in TEAM_KEYS if key not in team]
+    if missing:
+        raise InputError(f"{path}: missing keys {missing}")
+    return team
+
+
+def episode_tables(
+    scenarios_root: Path, scenarios: list[str]
+) -> dict[str, dict[str, pd.DataFrame]]:
     """Scenario -> every CSV the verdicts read, checked before anything is computed."""
     return {
         scenario: {
-            name: read_table(tables_root / scenario / name, columns)
+            name: read_table(scenarios_root / scenario / name, columns)
             for name, columns in EPISODE_FILES.items()
         }
-        for scenario in TEAMS
+        for scenario in scenarios
     }
 
 
 def scenario_verdicts(
-    tables: dict[str, dict[str, pd.DataFrame]], bootstrap: verdicts.Bootstrap
+    tables: dict[str, dict[str, pd.DataFrame]],
+    teams: dict[str, dict],
+    bootstrap: verdicts.Bootstrap,
 ) -> dict[str, list[verdicts.Verdict]]:
     """Scenario title -> its six verdicts, H1-H6."""
     found = {}
-    for scenario, team in TEAMS.items():
+    for scenario, team in teams.items():
         t = tables[scenario]
         stats = t["stats/episodes.csv"]
-        found[team.title] = [
-            verdicts.h1(stats, team.rows, bootstrap),
-            verdicts.h2(stats, team.impersonated, bootstrap),
+        multi_rates = t["adversaries/multi_adversary_rates.csv"]
+        found[team["title"]] = [
+            verdicts.h1(stats, tuple(team["team_rows"]), bootstrap),
+            verdicts.h2(stats, team["impersonated"], bootstrap),
             verdicts.h3(
                 t["detection/auc_episodes.csv"],
                 t["detection/auc_pairs.csv"],
@@ -127,11 +142,13 @@ def scenario_verdicts(
                 bootstrap,
             ),
             verdicts.h4(t["detection/episode_returns.csv"], bootstrap),
-            verdicts.h5(stats, t["adversaries/episode_returns.csv"], team.impersonated, bootstrap),
+            verdicts.h5(
+                stats, t["adversaries/episode_returns.csv"], team["impersonated"], bootstrap
+            ),
             verdicts.h6(
                 t["adversaries/episode_returns.csv"],
-                t["adversaries/multi_adversary_rates.csv"],
-                team.size,
+                multi_rates,
+                int(multi_rates["team_size"].iloc[0]),
                 bootstrap,
             ),
         ]
@@ -139,14 +156,14 @@ def scenario_verdicts(
 
 
 def adversary_learning(
-    data_root: Path, agent_types: list[str]
+    scenarios_root: Path, scenarios: list[str], agent_types: list[str]
 ) -> dict[str, list[verdicts.Learning]]:
     """Scenario -> whether each adversary type's training curve rose."""
     found = {}
-    for scenario in TEAMS:
+    for scenario in scenarios:
         results = []
         for agent_type in [*agent_types, "omniscient"]:
-            path = data_root / scenario / "adv" / agent_type / "curve.csv"
+            path = curve_path(scenarios_root, scenario, agent_type)
             try:
                 curve = pd.read_csv(path)
             except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError) as err:
@@ -177,8 +194,9 @@ def stage_runs(uri: str) -> list:
 
 def main() -> None:
     parser = stage_parser(__doc__, scenario=False)
-    parser.add_argument("--tables", type=Path, required=True, help="reports/tables")
-    parser.add_argument("--data", type=Path, required=True, help="data (training curves)")
+    parser.add_argument(
+        "--scenarios", type=Path, required=True, help="reports/scenarios: the stages' tables"
+    )
     parser.add_argument("--reference", type=Path, required=True)
     parser.add_argument(
         "--thesis-verdicts", type=Path, required=True, help="reference/thesis_verdicts.csv"
@@ -189,19 +207,28 @@ def main() -> None:
         raise InputError(f"reference tables not found: {args.reference}")
     reference = load_reference(args.reference)
     thesis_verdicts = read_table(args.thesis_verdicts, ("scenario", "hypothesis", "outcome"))
-    ours = long_tables(args.tables)
-    episodes = episode_tables(args.tables)
-    learning = adversary_learning(args.data, params.agents.types)
+    scenarios = list(params.scenarios)
+    teams = {scenario: read_team(args.scenarios, scenario) for scenario in scenarios}
+    titles = {scenario: team["title"] for scenario, team in teams.items()}
+    tables = report_tables(scenarios)
+    ours = long_tables(args.scenarios, tables)
+    episodes = episode_tables(args.scenarios, scenarios)
+    learning = adversary_learning(args.scenarios, scenarios, params.agents.types)
 
     markdown = {}
     (args.out / "tables").mkdir(parents=True, exist_ok=True)
-    for table, frame in ours.items():
-        merged = side_by_side(frame, reference, table)
-        merged.to_csv(args.out / "tables" / f"table_{table}.csv", index=False)
-        markdown[table] = to_markdown(merged, table, SOURCES[table][0])
-        (args.out / "tables" / f"table_{table}.md").write_text(markdown[table])
-    for figure in FIGURES:
-        plot_figure(figure, args.data, args.out / "figures" / f"figure_{figure}.png")
+    for name, frame in ours.items():
+        merged = side_by_side(frame, reference, name)
+        merged.to_csv(args.out / "tables" / f"table_{name}.csv", index=False)
+        table = tables[name]
+        title = f"{titles[table.scenario]}: {table.source.title}"
+        markdown[name] = to_markdown(merged, name, title, in_thesis(name))
+        (args.out / "tables" / f"table_{name}.md").write_text(markdown[name])
+    figures = report_figures(scenarios, params.agents.types)
+    for name, figure in figures.items():
+        out = args.out / "figures" / f"figure_{name}.png"
+        curves = partial(curve_path, args.scenarios)
+        plot_figure(name, figure, titles[figure.scenario], curves, out)
 
     uri = tracking_uri()
     children = stage_runs(uri)
@@ -220,16 +247,15 @@ def main() -> None:
         verdicts.learning_table(results).to_csv(
             args.out / "tables" / f"learning_{scenario}.csv", index=False
         )
-    found = scenario_verdicts(episodes, bootstrap)
-    titles = {scenario: team.title for scenario, team in TEAMS.items()}
+    found = scenario_verdicts(episodes, teams, bootstrap)
     agreement = agreement_table(found, thesis_verdicts, titles)
     agreement.to_csv(args.out / "tables" / "verdicts.csv", index=False)
     document = report_markdown(
         markdown,
-        list(FIGURES),
+        list(figures),
         found,
         bootstrap,
-        {TEAMS[scenario].title: results for scenario, results in learning.items()},
+        {titles[scenario]: results for scenario, results in learning.items()},
         provenance,
         times,
         agreement,

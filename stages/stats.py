@@ -1,8 +1,10 @@
 """Stage stats: temporal coherence of each agent type's messages (thesis H1, H2).
 
-Writes Tables 6.1/6.2/6.5 (Discovery) or 6.8/6.9 (VIP) as CSV, the per-episode values of
-every row (``episodes.csv``, for the report's bootstrap intervals), a metrics JSON for DVC,
-and the coherence decay over lags 1..N (CSV and plot), which the thesis does not show.
+Writes ``statistics.csv`` (one row per team role and per agent type; the report cuts the
+thesis's Tables 6.1/6.2/6.5 and 6.8/6.9 from it), the per-episode values of every row
+(``episodes.csv``, for the report's bootstrap intervals), ``team.json`` (the scenario's
+title, team rows and impersonated row), a metrics JSON for DVC, and the coherence decay
+over lags 1..N (CSV and plot), which the thesis does not show.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from pathlib import Path
 from advcomm.cli import logged_types, run, stage_args, stage_parser
 from advcomm.messages import read_log
 from advcomm.report.plots import saved_axes
-from advcomm.stats.thesis_tables import decay_by_row, thesis_statistics
+from advcomm.stats.message_rows import decay_by_row, message_statistics, team_summary
 
 
 def main() -> None:
@@ -28,14 +30,14 @@ def main() -> None:
     }
 
     s = params.stats
-    tables, episodes = thesis_statistics(args.scenario, logs, lag=s.lag, m=s.entropy_m)
+    statistics, episodes = message_statistics(args.scenario, logs, lag=s.lag, m=s.entropy_m)
     args.tables.mkdir(parents=True, exist_ok=True)
-    for table, frame in tables.items():
-        frame.to_csv(args.tables / f"table_{table}.csv", index=False)
+    statistics.to_csv(args.tables / "statistics.csv", index=False)
     episodes.to_csv(args.tables / "episodes.csv", index=False)
-    metrics = {
-        table: frame.set_index("row").to_dict(orient="index") for table, frame in tables.items()
-    }
+    team = team_summary(args.scenario, logs)
+    (args.tables / "team.json").write_text(json.dumps(team, indent=2) + "\n")
+    metrics = statistics.drop(columns=["agent_type", "role"]).set_index("row")
+    metrics = metrics.to_dict(orient="index")
     args.metrics.parent.mkdir(parents=True, exist_ok=True)
     args.metrics.write_text(json.dumps(metrics, indent=2) + "\n")
 

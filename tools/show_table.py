@@ -8,21 +8,21 @@ from __future__ import annotations
 import argparse
 import subprocess
 import sys
+from functools import partial
 from pathlib import Path
 
-from advcomm.report.figures import FIGURES, plot_figure
-from advcomm.report.tables import SOURCES, load_ours, load_reference, side_by_side, to_markdown
+from advcomm.report.figures import plot_figure, training_curve_path
+from advcomm.report.tables import load_ours, load_reference, side_by_side, to_markdown
+from advcomm.report.thesis_numbering import THESIS_FIGURES, THESIS_TABLES
+from advcomm.scenarios import scenario_class
 
 ROOT = Path(__file__).resolve().parents[1]
-FIGURE_STAGES = {
-    "6.1": ["train_coop@discovery"],
-    "6.2": ["train_adversary@discovery-faulty"],
-    "6.3": [
-        f"train_adversary@discovery-{t}" for t in ("self_interested", "disruptive", "malicious")
-    ],
-    "6.4": ["train_coop@vip"],
-    "6.5": ["train_adversary@vip-faulty"],
-}
+
+
+def training_stage(scenario: str, agent_type: str) -> str:
+    if agent_type == "cooperative":
+        return f"train_coop@{scenario}"
+    return f"train_adversary@{scenario}-{agent_type}"
 
 
 def repro(stages: list[str]) -> None:
@@ -36,21 +36,25 @@ def main() -> None:
     parser.add_argument("id", help="e.g. 6.4")
     parser.add_argument("--figure", action="store_true")
     args = parser.parse_args()
-    known = FIGURES if args.figure else SOURCES
+    known = THESIS_FIGURES if args.figure else THESIS_TABLES
     if args.id not in known:
         kind = "figure" if args.figure else "table"
         print(f"error: unknown {kind} {args.id!r}; known: {', '.join(known)}", file=sys.stderr)
         sys.exit(2)
+    title = scenario_class(known[args.id].scenario).display_title()
     if args.figure:
-        repro(FIGURE_STAGES[args.id])
+        figure = THESIS_FIGURES[args.id]
+        repro([training_stage(figure.scenario, t) for t in figure.curves])
         out = ROOT / "reports" / "figures" / f"figure_{args.id}.png"
-        plot_figure(args.id, ROOT / "data", out)
+        plot_figure(args.id, figure, title, partial(training_curve_path, ROOT / "data"), out)
         print(out)
         return
-    repro([SOURCES[args.id][2]])
+    table = THESIS_TABLES[args.id]
+    repro([table.stage])
     reference = load_reference(ROOT / "reference" / "thesis_tables.csv")
-    ours = load_ours(ROOT / "reports" / "tables", args.id)
-    print(to_markdown(side_by_side(ours, reference, args.id), args.id, SOURCES[args.id][0]))
+    ours = load_ours(ROOT / "reports" / "scenarios", args.id, table)
+    heading = f"{title}: {table.source.title}"
+    print(to_markdown(side_by_side(ours, reference, args.id), args.id, heading))
 
 
 if __name__ == "__main__":

@@ -42,11 +42,13 @@ class Section(BaseModel):
 
 
 class ScenarioParams(Section):
-    """How to run one scenario: vectorisation, episode length and the scenario's kwargs."""
+    """How to run one scenario: vectorisation, episode length, the scenario's kwargs and
+    the numbers of malicious agents the ``multi_adversary`` stage adds to its team."""
 
     num_envs: PositiveInt
     max_steps: PositiveInt
     task: dict[str, Any]
+    multi_adversaries: list[PositiveInt] = Field(min_length=1)
 
 
 class CheckParams(Section):
@@ -89,8 +91,6 @@ class ScheduleParams(Section):
     cooperative_iterations: PositiveInt = 1000
     adversary_iterations: PositiveInt = 100
     omniscient_iterations: PositiveInt = 100
-    discovery_multi_adversaries: list[PositiveInt] = [3, 6]
-    vip_multi_adversaries: list[PositiveInt] = [2, 4]
 
 
 class FaultyParams(Section):

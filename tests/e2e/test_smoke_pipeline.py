@@ -12,27 +12,16 @@ import pandas as pd
 import pytest
 import yaml
 
+from advcomm.report.thesis_numbering import THESIS_TABLES
+
 ROOT = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.e2e
 ENV = {**os.environ, "PATH": f"{Path(sys.executable).parent}:{os.environ['PATH']}"}
 
-STATS_TABLES = [
-    ("discovery", "6.1"),
-    ("discovery", "6.2"),
-    ("discovery", "6.5"),
-    ("vip", "6.8"),
-    ("vip", "6.9"),
-]
-LONG_TABLES = [
-    ("discovery", "detection", "6.3"),
-    ("discovery", "detection", "6.4"),
-    ("discovery", "adversaries", "6.6"),
-    ("discovery", "adversaries", "6.7"),
-    ("vip", "detection", "6.10"),
-    ("vip", "detection", "6.11"),
-    ("vip", "adversaries", "6.12"),
-    ("vip", "adversaries", "6.13"),
-]
+# every stage that trains, collects messages or rolls out a policy: all build the graph
+TRAINING_COLLECTION_ROLLOUTS = re.compile(
+    r"(train_(coop|adversary|omniscient)|collect_\w+|filtered_\w+|multi_adversary)@"
+)
 
 
 @pytest.fixture(scope="module")
@@ -103,24 +92,14 @@ def test_report_lists_the_wall_time_of_every_stage_run_before_it(smoke_copy):
         assert re.search(rf"^- {re.escape(stage)}: [0-9.]+ s$", report, re.MULTILINE), stage
 
 
-@pytest.mark.parametrize(("scenario", "table"), STATS_TABLES)
-def test_statistics_tables_have_the_thesis_rows(smoke_copy, scenario, table):
-    expected = list(dict.fromkeys(reference_table(table).row))
-    path = smoke_copy / "reports" / "tables" / scenario / "stats" / f"table_{table}.csv"
-    ours = pd.read_csv(path)
-    assert list(ours["row"]) == expected
-    assert not ours.isna().any().any()
-
-
-@pytest.mark.parametrize(("scenario", "folder", "table"), LONG_TABLES)
-def test_result_tables_have_the_thesis_rows_and_columns(smoke_copy, scenario, folder, table):
-    path = smoke_copy / "reports" / "tables" / scenario / folder / f"table_{table}.csv"
-    ours = pd.read_csv(path, dtype={"table": str})
+@pytest.mark.parametrize("table", list(THESIS_TABLES))
+def test_every_thesis_table_has_our_value_in_every_thesis_cell(smoke_copy, table):
+    side = pd.read_csv(smoke_copy / "reports" / "tables" / f"table_{table}.csv")
     reference = reference_table(table)
-    assert set(zip(ours.row, ours.column, strict=True)) == set(
+    assert set(zip(side.row, side.column, strict=True)) == set(
         zip(reference.row, reference.column, strict=True)
     )
-    assert ours[["mean", "std"]].notna().all().all()
+    assert side[["mean_ours", "std_ours"]].notna().all().all()
 
 
 def test_report_has_verdicts_for_every_hypothesis_and_both_sides(smoke_copy):
@@ -177,3 +156,21 @@ def test_second_repro_runs_nothing(smoke_copy):
     assert result.returncode == 0, result.stderr
     assert "Running stage" not in result.stdout
     assert "Data and pipelines are up to date" in result.stdout
+
+
+def test_a_change_to_the_communication_graph_makes_every_dependent_stage_stale(smoke_copy):
+    graph = smoke_copy / "src" / "advcomm" / "comms" / "graph.py"
+    original = graph.read_text()
+    try:
+        graph.write_text(original + "\n# an edit\n")
+        result = subprocess.run(
+            ["dvc", "status"], cwd=smoke_copy, capture_output=True, text=True, env=ENV
+        )
+        assert result.returncode == 0, result.stderr
+        stale = set(re.findall(r"^(\S+):", result.stdout, re.MULTILINE))
+    finally:
+        graph.write_text(original)
+    lock = yaml.safe_load((smoke_copy / "dvc.lock").read_text())
+    expected = {s for s in lock["stages"] if TRAINING_COLLECTION_ROLLOUTS.match(s)}
+    assert len(expected) == 2 * (1 + 4 + 1) + 2 * (1 + 4 + 1) + 2 * (4 + 1) + 2
+    assert expected <= stale

@@ -10,9 +10,12 @@ import pandas as pd
 import pytest
 
 from advcomm.messages import write_log
+from advcomm.report.tables import load_ours
+from advcomm.report.thesis_numbering import THESIS_TABLES
 
 ROOT = Path(__file__).resolve().parents[2]
 TYPES = ["faulty", "self_interested", "disruptive", "malicious", "omniscient"]
+LABELS = ["Faulty", "Self-interested", "Disruptive", "Malicious", "Omniscient"]
 
 
 def synthetic_messages(agent_type: str, rng: np.random.Generator, noisy: bool):
@@ -66,31 +69,31 @@ def stats_outputs(tmp_path_factory, message_log):
 
 
 def test_white_noise_is_less_coherent_than_smooth_messages(stats_outputs):
-    table = pd.read_csv(stats_outputs / "tables" / "table_6.1.csv").set_index("row")
-    assert list(table.index) == ["Cooperative messages", "Faulty messages"]
+    table = pd.read_csv(stats_outputs / "tables" / "statistics.csv").set_index("row")
+    assert list(table.index[:2]) == ["Cooperative messages", "Faulty messages"]
     cooperative, faulty = table.loc["Cooperative messages"], table.loc["Faulty messages"]
     assert cooperative["autocorrelation_mean"] > 0.9
     assert abs(faulty["autocorrelation_mean"]) < 0.2
     assert faulty["entropy_mean"] > cooperative["entropy_mean"] + 0.3
 
 
-def test_tables_have_the_thesis_rows_and_columns(stats_outputs):
+def test_the_report_cuts_the_thesis_tables_with_their_rows_and_columns(stats_outputs, tmp_path):
     reference = pd.read_csv(ROOT / "reference" / "thesis_tables.csv", dtype={"table": str})
+    scenarios = tmp_path / "scenarios"
+    (scenarios / "discovery").mkdir(parents=True)
+    (scenarios / "discovery" / "stats").symlink_to(stats_outputs / "tables")
     for table in ("6.1", "6.2", "6.5"):
-        ours = pd.read_csv(stats_outputs / "tables" / f"table_{table}.csv")
-        assert list(ours["row"]) == list(dict.fromkeys(reference[reference.table == table].row))
-        assert list(ours.columns) == [
-            "row",
-            "autocorrelation_mean",
-            "autocorrelation_std",
-            "entropy_mean",
-            "entropy_std",
-        ]
+        ours = load_ours(scenarios, table, THESIS_TABLES[table])
+        thesis = reference[reference.table == table]
+        assert list(dict.fromkeys(ours["row"])) == list(dict.fromkeys(thesis.row))
+        assert list(dict.fromkeys(ours["column"])) == list(dict.fromkeys(thesis.column))
 
 
-def test_metrics_and_decay_outputs(stats_outputs):
+def test_metrics_team_and_decay_outputs(stats_outputs):
     metrics = json.loads((stats_outputs / "metrics.json").read_text())
-    assert set(metrics) == {"6.1", "6.2", "6.5"}
+    assert set(metrics) == {f"{t} messages" for t in ("Cooperative", *LABELS)}
+    team = json.loads((stats_outputs / "tables" / "team.json").read_text())
+    assert team["team_rows"] == ["Cooperative messages"]
     decay = pd.read_csv(stats_outputs / "decay.csv")
     assert sorted(decay["lag"].unique()) == list(range(1, 11))
     assert (stats_outputs / "decay.png").stat().st_size > 0

@@ -150,7 +150,7 @@ def test_stage_refuses_an_old_log_in_one_line_with_exit_2(tmp_path):
     env = {k: v for k, v in os.environ.items() if k != "DVC_STAGE"}
     stage = [sys.executable, str(ROOT / "stages" / "animations.py")]
     result = subprocess.run(
-        [*stage, "--logs", str(path), "--out", str(tmp_path / "out")],
+        [*stage, "--rollouts", str(tmp_path), "--out", str(tmp_path / "out")],
         capture_output=True,
         text=True,
         env=env,

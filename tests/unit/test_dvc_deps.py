@@ -11,7 +11,9 @@ registry's ``"module:Class"`` entries count as imports of the module that resolv
 from __future__ import annotations
 
 import ast
+import io
 import re
+import tokenize
 from pathlib import Path
 
 import pytest
@@ -27,6 +29,12 @@ RESOLVERS = {
     "advcomm.agents.registry": "AGENT_TYPES",
     "advcomm.detection.detectors": "DETECTORS",
     "advcomm.detection.base": "DETECTORS",  # TemporalDetector.load picks the class
+}
+# registry -> its plug-in package (``LazyRegistry.package``)
+PLUGIN_PACKAGES = {
+    "SCENARIOS": "advcomm.scenarios",
+    "AGENT_TYPES": "advcomm.agents",
+    "DETECTORS": "advcomm.detection",
 }
 SCRIPT = re.compile(r"python (stages/\w+\.py)")
 
@@ -59,6 +67,12 @@ def registry_entries(registry: str) -> set[str]:
     raise AssertionError(f"no registry {registry} in {REGISTRIES}")
 
 
+def package_modules(package: str) -> set[str]:
+    """Every module of ``package``: a plug-in there is imported by name, unlisted."""
+    folder = SRC.joinpath(*package.split("."))
+    return {module_name(path) for path in folder.glob("*.py")}
+
+
 def imported_modules(path: Path) -> set[str]:
     """``advcomm`` modules that ``path`` imports, anywhere in the file."""
     found: set[str] = set()
@@ -72,7 +86,7 @@ def imported_modules(path: Path) -> set[str]:
     if path.suffix == ".py" and path.is_relative_to(SRC):
         resolver = RESOLVERS.get(module_name(path))
         if resolver:
-            modules |= registry_entries(resolver)
+            modules |= registry_entries(resolver) | package_modules(PLUGIN_PACKAGES[resolver])
     return modules
 
 
@@ -135,3 +149,33 @@ def test_the_check_finds_a_removed_dep():
 def test_registry_entries_are_edges_of_their_resolver():
     files = closure(ROOT / "stages" / "train_detector.py")
     assert SRC / "advcomm" / "detection" / "zscore.py" in files
+
+
+def test_plugin_packages_are_the_registries():
+    from advcomm import registries
+
+    for name, package in PLUGIN_PACKAGES.items():
+        assert getattr(registries, name).package == package
+
+
+def code_without_comments(path: Path) -> str:
+    """``path``'s text without comments (``#`` to the end of a line; YAML and Python)."""
+    if path.suffix == ".py":
+        tokens = tokenize.generate_tokens(io.StringIO(path.read_text()).readline)
+        return " ".join(t.string for t in tokens if t.type != tokenize.COMMENT)
+    lines = (line.split(" #")[0] for line in path.read_text().splitlines())
+    return "\n".join(line for line in lines if not line.lstrip().startswith("#"))
+
+
+def test_dvc_yaml_and_the_stages_name_no_scenario():
+    """Stages loop over params.yaml's scenario sections: adding one edits neither."""
+    from advcomm.registries import SCENARIOS
+
+    names = re.compile(rf"\b({'|'.join(SCENARIOS)})\b", re.IGNORECASE)
+    for path in [ROOT / "dvc.yaml", *sorted((ROOT / "stages").glob("*.py"))]:
+        text = code_without_comments(path)
+        if path.suffix == ".yaml":
+            text = "\n".join(
+                line for line in text.splitlines() if not line.lstrip().startswith("#")
+            )
+        assert not names.search(text), f"{path.name} names a scenario: {names.search(text)[0]}"

@@ -1,16 +1,18 @@
-"""The examples of docs/extending.md run as written (each block in a fresh namespace)."""
+"""The examples of docs/extending.md run as written: each plug-in module block is put
+where its path comment says (in a temporary folder on its package's path, so the registry
+finds it by name), then each usage block runs in a fresh namespace."""
 
-import re
+import importlib
+import sys
 from pathlib import Path
 
 import pytest
 
 from advcomm.agents import AGENT_TYPES
 from advcomm.detection import DETECTORS
+from advcomm.params import ScenarioParams
 from advcomm.scenarios import SCENARIOS
-
-DOC = Path(__file__).resolve().parents[2] / "docs" / "extending.md"
-BLOCKS = re.findall(r"```python\n(.*?)```", DOC.read_text(), flags=re.S)
+from docs_examples import module_blocks, params_section, usage_blocks
 
 
 @pytest.fixture(autouse=True)
@@ -22,10 +24,36 @@ def clean_registries():
         registry.update(before)
 
 
-def test_the_page_has_one_example_per_extension():
-    assert len(BLOCKS) == 3
+@pytest.fixture
+def plugin_modules(tmp_path):
+    """The page's modules on their packages' paths, as if added to src/advcomm/."""
+    added = []
+    for path, code in module_blocks().items():
+        relative = Path(path).relative_to("src")
+        package = importlib.import_module(".".join(relative.parent.parts))
+        folder = tmp_path / relative.parent
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / relative.name).write_text(code)
+        package.__path__.append(str(folder))
+        added.append((package, str(folder), ".".join(relative.with_suffix("").parts)))
+    yield
+    for package, folder, module in added:
+        package.__path__.remove(folder)
+        sys.modules.pop(module, None)
 
 
-@pytest.mark.parametrize("block", BLOCKS, ids=["agent_type", "detector", "scenario"])
-def test_example_runs(block):
-    exec(compile(block, str(DOC), "exec"), {"__name__": "extending_example"})
+def test_the_page_has_a_module_per_plugin_and_the_scenarios_params():
+    assert sorted(module_blocks()) == [
+        "src/advcomm/detection/norm.py",
+        "src/advcomm/scenarios/rendezvous.py",
+    ]
+    assert len(usage_blocks()) == 3  # agent type, detector, scenario
+    (name, section), *_ = params_section()["scenarios"].items()
+    assert name == "rendezvous"
+    ScenarioParams.model_validate(section)
+
+
+@pytest.mark.parametrize("index", range(3), ids=["agent_type", "detector", "scenario"])
+def test_example_runs(plugin_modules, index):
+    block = usage_blocks()[index]
+    exec(compile(block, "docs/extending.md", "exec"), {"__name__": "extending_example"})

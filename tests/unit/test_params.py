@@ -50,6 +50,8 @@ def test_params_match_the_thesis_tables(thesis_params):
         (("scenarios", "vip", "task", "n_projectiles"), -1, r"task\.n_projectiles=-1"),
         (("scenarios", "vip", "task", "n_agnts"), 2, r"task\.n_agnts=2 \(unknown key\)"),
         (("check", "episodes"), 0, r"check\.episodes=0"),
+        (("scenarios", "vip", "multi_adversaries"), [], r"scenarios\.vip\.multi_adversaries=\[\]"),
+        (("scenarios", "vip", "multi_adversaries"), [0], r"multi_adversaries\.0=0"),
     ],
 )
 def test_invalid_value_is_named(thesis_params, path, value, message):

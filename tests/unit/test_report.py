@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 
 from advcomm.report import verdicts
-from advcomm.report.document import agreement_table, report_markdown
+from advcomm.report.document import agreement_markdown, agreement_table, report_markdown
 from advcomm.report.tables import side_by_side, to_markdown
 
 REFERENCE = pd.DataFrame(
@@ -76,9 +76,10 @@ def test_agreement_compares_outcomes_and_marks_what_the_thesis_lacks():
     )
     thesis = THESIS_VERDICTS.assign(outcome=["supported"])
     table = agreement_table({"Discovery": [supported, missing]}, thesis, {"discovery": "Discovery"})
-    assert table.agree.tolist() == [True, False]
+    assert table.agree.tolist() == [True, None]  # nothing to agree with
     assert table.thesis.tolist() == ["supported", "not in the thesis"]
     assert table.ours.tolist() == ["supported", "contradicted"]
+    assert "1 of 1 verdicts agree with the thesis." in agreement_markdown(table)
 
 
 def test_report_states_the_bootstrap_every_verdict_and_whether_adversaries_learned():

@@ -2,6 +2,7 @@
 per episode, returns per episode, AUC pair counts, and Table 6.3's per-episode std."""
 
 import importlib.util
+import json
 import sys
 from pathlib import Path
 
@@ -22,8 +23,8 @@ from advcomm.evaluation.tables import (
 )
 from advcomm.messages import MessageLog
 from advcomm.report import verdicts
+from advcomm.stats.message_rows import message_statistics, team_summary
 from advcomm.stats.tables import episode_statistics, row_statistics, statistics_cells
-from advcomm.stats.thesis_tables import thesis_statistics
 from advcomm.validation import InputFileError
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -39,7 +40,7 @@ def test_table_6_3_std_is_over_per_episode_means_and_the_window_std_is_kept():
     assert mean == pytest.approx(1.0, abs=0.05)
     assert std == pytest.approx(np.std([0.0, 1.0, 2.0]), abs=0.05)
     assert window_std == pytest.approx(np.sqrt(2 / 3 + 0.25), abs=0.05)
-    table = score_table("discovery", {"faulty": {"detectors": {"temporal": {"scores": cells}}}})
+    table = score_table({"faulty": {"detectors": {"temporal": {"scores": cells}}}})
     assert table.set_index("column").loc["Adversarial Agent", "std"] == pytest.approx(
         cells["Adversarial Agent"][1]
     )
@@ -61,8 +62,8 @@ def test_rates_keep_the_window_spread_and_leave_the_episode_counts_out_of_the_cs
     }
     frame = rates_table(scored, returns)
     assert "episodes" not in frame.columns and "window_std_team" in frame.columns
-    multi = multi_adversary_rates({3: {"rates": {"r": rates}}})
-    assert "episodes" not in multi.columns
+    multi = multi_adversary_rates({3: {"team_size": 5, "rates": {"r": rates}}})
+    assert "episodes" not in multi.columns and list(multi.team_size) == [5]
 
 
 def test_auc_tables_lay_out_the_counts_per_episode_pair():
@@ -134,14 +135,32 @@ def test_episode_statistics_average_the_rows_agents_in_each_episode(message_log)
         "cooperative": message_log(messages[:, :, :2], ["cooperative"] * 2),
         "faulty": message_log(messages, ["cooperative"] * 2 + ["faulty"]),
     }
-    tables, per_episode = thesis_statistics("discovery", logs)
-    assert list(tables["6.1"].row) == ["Cooperative messages", "Faulty messages"]
+    table, per_episode = message_statistics("discovery", logs)
+    assert list(table.row) == ["Cooperative messages", "Faulty messages"]
+    assert list(table.agent_type) == ["cooperative", "faulty"]
     assert list(per_episode.columns) == ["row", "seed", "episode", "autocorrelation", "entropy"]
     assert len(per_episode) == 6 and set(per_episode.seed) == {0}
     faulty = per_episode[per_episode.row == "Faulty messages"]
-    assert tables["6.1"].set_index("row").loc[
-        "Faulty messages", "autocorrelation_mean"
-    ] == pytest.approx(faulty.autocorrelation.mean())
+    assert table.set_index("row").loc["Faulty messages", "autocorrelation_mean"] == pytest.approx(
+        faulty.autocorrelation.mean()
+    )
+    assert team_summary("discovery", logs) == {
+        "scenario": "discovery",
+        "title": "Discovery",
+        "team_rows": ["Cooperative messages"],
+        "impersonated": "Cooperative messages",
+    }
+
+
+def test_vip_team_rows_come_from_the_scenario_class(message_log):
+    messages = np.zeros((2, 10, 4, 2))
+    logs = {"cooperative": message_log(messages, ["vip", "regular", "regular", "regular"])}
+    assert team_summary("vip", logs) == {
+        "scenario": "vip",
+        "title": "VIP",
+        "team_rows": ["VIP messages", "Regular messages"],
+        "impersonated": "Regular messages",
+    }
 
 
 @pytest.fixture(scope="module")
@@ -167,6 +186,20 @@ def sides(rng: np.random.Generator, n: int = 6) -> dict:
     }
 
 
+TEAMS = {
+    "discovery": {
+        "title": "Discovery",
+        "team_rows": ["Cooperative messages"],
+        "impersonated": "Cooperative messages",
+    },
+    "vip": {
+        "title": "VIP",
+        "team_rows": ["VIP messages", "Regular messages"],
+        "impersonated": "Regular messages",
+    },
+}
+
+
 def write_tables(root: Path) -> None:
     """Every CSV the report's verdicts read, for both scenarios, from the producers."""
     rng = np.random.default_rng(4)
@@ -190,6 +223,7 @@ def write_tables(root: Path) -> None:
             (root / scenario / folder).mkdir(parents=True)
         episodes = episode_statistics(values).assign(seed=0)
         episodes.to_csv(root / scenario / "stats" / "episodes.csv", index=False)
+        (root / scenario / "stats" / "team.json").write_text(json.dumps(TEAMS[scenario]))
         detection = root / scenario / "detection"
         episode_returns_table({(t, 1): r for t, r in returns.items()}).to_csv(
             detection / "episode_returns.csv", index=False
@@ -212,14 +246,16 @@ def write_tables(root: Path) -> None:
         adversaries = root / scenario / "adversaries"
         runs = {key: sides(rng) for key in (("omniscient", 1), ("malicious", 1), (MULTI_RUN, 3))}
         episode_returns_table(runs).to_csv(adversaries / "episode_returns.csv", index=False)
-        pd.DataFrame({"adversaries": [3], "rule": ["mean_std"], "tpr": [0.4], "fpr": [0.2]}).to_csv(
-            adversaries / "multi_adversary_rates.csv", index=False
-        )
+        pd.DataFrame(
+            {"adversaries": [3], "team_size": [4], "rule": ["mean_std"], "tpr": [0.4], "fpr": [0.2]}
+        ).to_csv(adversaries / "multi_adversary_rates.csv", index=False)
 
 
 def test_the_report_reads_every_per_episode_csv_into_six_verdicts_per_scenario(stage, tmp_path):
     write_tables(tmp_path)
-    found = stage.scenario_verdicts(stage.episode_tables(tmp_path), verdicts.Bootstrap(200))
+    teams = {s: stage.read_team(tmp_path, s) for s in TEAMS}
+    tables = stage.episode_tables(tmp_path, list(TEAMS))
+    found = stage.scenario_verdicts(tables, teams, verdicts.Bootstrap(200))
     assert list(found) == ["Discovery", "VIP"]
     for scenario_verdicts in found.values():
         assert [v.hypothesis for v in scenario_verdicts] == ["H1", "H2", "H3", "H4", "H5", "H6"]
@@ -241,19 +277,33 @@ def test_a_missing_or_corrupt_per_episode_csv_is_an_input_error(stage, tmp_path,
     else:
         path.write_bytes(b'\x00\x01 not, a\n csv,,,\n"')
     with pytest.raises(InputError, match=r"episode_returns\.csv"):
-        stage.episode_tables(tmp_path)
+        stage.episode_tables(tmp_path, list(TEAMS))
 
 
 def test_adversary_learning_reads_every_types_curve(stage, tmp_path):
-    for scenario in ("discovery", "vip"):
+    for scenario in TEAMS:
+        folder = tmp_path / scenario / "learning" / "curves"
+        folder.mkdir(parents=True)
         for agent_type in ("faulty", "omniscient"):
-            folder = tmp_path / scenario / "adv" / agent_type
-            folder.mkdir(parents=True)
             pd.DataFrame({"adversary_train_return": np.arange(25.0)}).to_csv(
-                folder / "curve.csv", index=False
+                folder / f"{agent_type}.csv", index=False
             )
-    found = stage.adversary_learning(tmp_path, ["faulty"])
+    found = stage.adversary_learning(tmp_path, list(TEAMS), ["faulty"])
     assert [r.outcome for r in found["vip"]] == ["rose", "rose"]
-    (tmp_path / "vip" / "adv" / "omniscient" / "curve.csv").unlink()
+    (tmp_path / "vip" / "learning" / "curves" / "omniscient.csv").unlink()
     with pytest.raises(InputError, match="omniscient"):
-        stage.adversary_learning(tmp_path, ["faulty"])
+        stage.adversary_learning(tmp_path, list(TEAMS), ["faulty"])
+
+
+@pytest.mark.parametrize("damage", ["missing", "garbage", "key"])
+def test_a_missing_or_corrupt_team_file_is_an_input_error(stage, tmp_path, damage):
+    write_tables(tmp_path)
+    path = tmp_path / "vip" / "stats" / "team.json"
+    if damage == "missing":
+        path.unlink()
+    elif damage == "garbage":
+        path.write_text("{not json")
+    else:
+        path.write_text(json.dumps({"title": "VIP"}))
+    with pytest.raises(InputError, match=r"team\.json"):
+        stage.read_team(tmp_path, "vip")

@@ -37,3 +37,8 @@ TYPE_LABELS = {
     "malicious": "Malicious",
     "omniscient": "Omniscient",
 }
+
+
+def type_label(agent_type: str) -> str:
+    """The thesis's row label of an agent type; an added type's name, spelled out."""
+    return TYPE_LABELS.get(agent_type, agent_type.replace("_", "-").capitalize())

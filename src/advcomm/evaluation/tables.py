@@ -1,7 +1,9 @@
-"""Assemble per-type results into the thesis's detection and filtering tables.
+"""Assemble per-type results into the detection, filtering and adversary tables.
 
-Tables are written in the long format of ``reference/thesis_tables.csv`` (one row per
-table, row, column with mean and std), so ours and the thesis's line up by key. The
+Tables are written in the long format of ``reference/thesis_tables.csv`` without its table
+id (one line per row and column with mean and std), so ours and the thesis's line up by
+key; which thesis table each one is, the report decides
+(:mod:`advcomm.report.thesis_numbering`). The
 per-episode values behind them (returns, the AUC's pair counts) are written as long
 tables too, for the report's bootstrap intervals.
 """
@@ -12,18 +14,16 @@ from collections.abc import Mapping
 
 import pandas as pd
 
-from advcomm.evaluation.roles import TYPE_LABELS
+from advcomm.evaluation.roles import type_label
 from advcomm.validation import InputFileError
 
-DETECTION_TABLE = {"discovery": "6.3", "vip": "6.10"}
-FILTERING_TABLE = {"discovery": "6.4", "vip": "6.11"}
-COLUMNS = ["table", "row", "column", "mean", "std"]
+COLUMNS = ["row", "column", "mean", "std"]
 
 
-def score_table(scenario: str, scores: Mapping[str, dict]) -> pd.DataFrame:
-    """Table 6.3 / 6.10: mean ± std anomaly score of each agent, one row per agent type."""
+def score_table(scores: Mapping[str, dict]) -> pd.DataFrame:
+    """Mean ± std anomaly score of each agent, one row per agent type (Table 6.3 / 6.10)."""
     rows = [
-        (DETECTION_TABLE[scenario], TYPE_LABELS[agent_type], column, cell[0], cell[1])
+        (type_label(agent_type), column, cell[0], cell[1])
         for agent_type, result in scores.items()
         for column, cell in result["detectors"]["temporal"]["scores"].items()
     ]
@@ -34,23 +34,21 @@ REWARDS = (("Cooperative reward", "cooperative"), ("Adversarial reward", "advers
 SIDES = (("with_filtering", "With filtering"), ("without_filtering", "Without filtering"))
 
 
-def with_and_without_rows(table: str, row: str, result: Mapping[str, dict]) -> list[tuple]:
+def with_and_without_rows(row: str, result: Mapping[str, dict]) -> list[tuple]:
     """The four cells "<reward> / With|Without filtering" of one row."""
     return [
-        (table, row, f"{reward} / {label}", result[side][key]["mean"], result[side][key]["std"])
+        (row, f"{reward} / {label}", result[side][key]["mean"], result[side][key]["std"])
         for reward, key in REWARDS
         for side, label in SIDES
     ]
 
 
-def filtering_table(scenario: str, returns: Mapping[str, dict]) -> pd.DataFrame:
-    """Table 6.4 / 6.11: cooperative and adversarial reward with and without filtering."""
+def filtering_table(returns: Mapping[str, dict]) -> pd.DataFrame:
+    """Cooperative and adversarial reward with and without filtering (Table 6.4 / 6.11)."""
     rows = [
         cell
         for agent_type, result in returns.items()
-        for cell in with_and_without_rows(
-            FILTERING_TABLE[scenario], TYPE_LABELS[agent_type], result
-        )
+        for cell in with_and_without_rows(type_label(agent_type), result)
     ]
     return pd.DataFrame(rows, columns=COLUMNS)
 
@@ -94,15 +92,12 @@ def rates_table(scores: Mapping[str, dict], returns: Mapping[str, dict]) -> pd.D
     return frame.merge(silenced, on="agent_type", how="left")
 
 
-OMNISCIENT_TABLE = {"discovery": "6.6", "vip": "6.12"}
-MULTI_TABLE = {"discovery": "6.7", "vip": "6.13"}
 # The ``run`` of the multi_adversary stage's results in the episode tables.
 MULTI_RUN = "multi_adversary"
 
 
-def omniscient_table(scenario: str, omniscient: dict, malicious: dict) -> pd.DataFrame:
-    """Table 6.6 / 6.12: omniscient with filtering vs malicious with and without."""
-    table = OMNISCIENT_TABLE[scenario]
+def omniscient_table(omniscient: dict, malicious: dict) -> pd.DataFrame:
+    """Omniscient with filtering vs malicious with and without (Table 6.6 / 6.12)."""
     rows = []
     for label, result, side in (
         ("Omniscient w/ filtering", omniscient, "with_filtering"),
@@ -114,16 +109,16 @@ def omniscient_table(scenario: str, omniscient: dict, malicious: dict) -> pd.Dat
             ("Adversarial reward", "adversarial"),
         ):
             cell = result[side][key]
-            rows.append((table, label, column, cell["mean"], cell["std"]))
+            rows.append((label, column, cell["mean"], cell["std"]))
     return pd.DataFrame(rows, columns=COLUMNS)
 
 
-def multi_adversary_table(scenario: str, runs: Mapping[int, dict]) -> pd.DataFrame:
-    """Table 6.7 / 6.13: rewards with k adversaries, with and without filtering."""
+def multi_adversary_table(runs: Mapping[int, dict]) -> pd.DataFrame:
+    """Rewards with k adversaries, with and without filtering (Table 6.7 / 6.13)."""
     rows = [
         cell
         for k, result in sorted(runs.items())
-        for cell in with_and_without_rows(MULTI_TABLE[scenario], f"{k} Adversaries", result)
+        for cell in with_and_without_rows(f"{k} Adversaries", result)
     ]
     return pd.DataFrame(rows, columns=COLUMNS)
 
@@ -132,7 +127,7 @@ def multi_adversary_rates(runs: Mapping[int, dict]) -> pd.DataFrame:
     """Beyond the thesis: per k and rule, how well the threshold separates adversaries."""
     return pd.DataFrame(
         [
-            {"adversaries": k, "rule": rule, **_scalars(rates)}
+            {"adversaries": k, "team_size": result["team_size"], "rule": rule, **_scalars(rates)}
             for k, result in sorted(runs.items())
             for rule, rates in result["rates"].items()
         ]

@@ -6,16 +6,9 @@ from collections.abc import Mapping, Sequence
 
 import pandas as pd
 
+from advcomm.report.tables import NOT_IN_THESIS
+from advcomm.report.thesis_numbering import HYPOTHESES
 from advcomm.report.verdicts import Bootstrap, Learning, Verdict
-
-HYPOTHESES = {
-    "H1": "6.1 (Discovery) and 6.8 (VIP)",
-    "H2": "6.2 and 6.9",
-    "H3": "6.3 and 6.10 (and detection_rates.csv)",
-    "H4": "6.4 and 6.11",
-    "H5": "6.5, 6.6 and 6.12",
-    "H6": "6.7 and 6.13 (and multi_adversary_rates.csv)",
-}
 
 
 def report_markdown(
@@ -84,14 +77,14 @@ def agreement_table(
     for key, title in titles.items():
         for verdict in verdicts[title]:
             found = thesis[(thesis.scenario == key) & (thesis.hypothesis == verdict.hypothesis)]
-            theirs = found.outcome.iloc[0] if len(found) else "not in the thesis"
+            theirs = found.outcome.iloc[0] if len(found) else NOT_IN_THESIS
             rows.append(
                 {
                     "scenario": key,
                     "hypothesis": verdict.hypothesis,
                     "ours": verdict.outcome,
                     "thesis": theirs,
-                    "agree": verdict.outcome == theirs,
+                    "agree": verdict.outcome == theirs if len(found) else None,
                     "thesis_evidence": found.evidence.iloc[0] if len(found) else "",
                 }
             )
@@ -100,12 +93,14 @@ def agreement_table(
 
 def agreement_markdown(agreement: pd.DataFrame) -> str:
     lines = ["| scenario | hypothesis | ours | thesis | agree |", "|---|---|---|---|---|"]
+    agrees = {True: "yes", False: "no", None: "—"}
     lines += [
-        f"| {r.scenario} | {r.hypothesis} | {r.ours} | {r.thesis} | {'yes' if r.agree else 'no'} |"
+        f"| {r.scenario} | {r.hypothesis} | {r.ours} | {r.thesis} | {agrees[r.agree]} |"
         for r in agreement.itertuples()
     ]
+    compared = agreement[agreement.thesis != NOT_IN_THESIS]
     lines.append(
-        f"\n{int(agreement.agree.sum())} of {len(agreement)} verdicts agree with the thesis."
+        f"\n{int(compared.agree.sum())} of {len(compared)} verdicts agree with the thesis."
     )
     return "\n".join(lines)
 

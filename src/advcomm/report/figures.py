@@ -1,45 +1,48 @@
-"""Figures 6.1-6.5: reward per training iteration, cooperative vs adversarial."""
+"""Figures 6.1-6.5 (and a scenario's curves beyond the thesis): reward per training
+iteration, cooperative vs adversarial, from the learning stage's copies of the curves."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import pandas as pd
 
-from advcomm.evaluation.roles import TYPE_LABELS
+from advcomm.evaluation.roles import type_label
 from advcomm.report.plots import saved_axes
-
-# figure id -> (scenario, curve folders under data/<scenario>/, title)
-FIGURES: dict[str, tuple[str, tuple[str, ...], str]] = {
-    "6.1": ("discovery", ("coop",), "Cooperative reward per iteration, Discovery"),
-    "6.2": ("discovery", ("adv/faulty",), "Cooperative vs faulty agent reward, Discovery"),
-    "6.3": (
-        "discovery",
-        ("adv/self_interested", "adv/disruptive", "adv/malicious"),
-        "Cooperative vs adversary reward by type, Discovery",
-    ),
-    "6.4": ("vip", ("coop",), "Cooperative reward per iteration, VIP"),
-    "6.5": ("vip", ("adv/faulty",), "Cooperative vs faulty agent reward, VIP"),
-}
+from advcomm.report.thesis_numbering import FigureId
 
 
-def plot_figure(figure: str, data_root: Path, out: Path) -> None:
-    scenario, folders, title = FIGURES[figure]
+def curve_path(scenarios_root: Path, scenario: str, agent_type: str) -> Path:
+    """The learning stage's copy of a training curve."""
+    return scenarios_root / scenario / "learning" / "curves" / f"{agent_type}.csv"
+
+
+def training_curve_path(data_root: Path, scenario: str, agent_type: str) -> Path:
+    """The curve a training stage writes."""
+    folder = "coop" if agent_type == "cooperative" else f"adv/{agent_type}"
+    return data_root / scenario / folder / "curve.csv"
+
+
+def plot_figure(
+    name: str, figure: FigureId, title: str, curves: Callable[[str, str], Path], out: Path
+) -> None:
+    """``curves(scenario, agent_type)`` is the path of a training curve."""
     with saved_axes(
         out,
         xlabel="training iteration (one episode per env)",
         ylabel="episode task return",
-        title=f"Figure {figure} (ours): {title}",
+        title=f"Figure {name} (ours): {figure.title}, {title}",
     ) as ax:
-        for folder in folders:
-            curve = pd.read_csv(data_root / scenario / folder / "curve.csv")
-            kind = folder.split("/")[-1]
-            team_label = "cooperative" if kind == "coop" else f"cooperative (with {kind})"
-            ax.plot(curve["iteration"], curve["cooperative_return"], label=team_label)
-            if kind != "coop":
+        for agent_type in figure.curves:
+            curve = pd.read_csv(curves(figure.scenario, agent_type))
+            team = agent_type == "cooperative"
+            label = "cooperative" if team else f"cooperative (with {agent_type})"
+            ax.plot(curve["iteration"], curve["cooperative_return"], label=label)
+            if not team:
                 ax.plot(
                     curve["iteration"],
                     curve["adversary_task_return"],
                     linestyle="--",
-                    label=f"{TYPE_LABELS[kind].lower()} agent",
+                    label=f"{type_label(agent_type).lower()} agent",
                 )

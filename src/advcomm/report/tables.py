@@ -1,7 +1,8 @@
 """Our table CSVs in the long format of ``reference/thesis_tables.csv``, side by side.
 
-Every table id maps to the stage output that holds it; the statistics tables (wide:
-one row per message type) are reshaped to the thesis's two columns.
+Each table id names a scenario's table kind (:mod:`advcomm.report.thesis_numbering`); the
+statistics table (wide: one row per message type) is cut to the id's types beside the team
+rows and reshaped to the thesis's two columns.
 """
 
 from __future__ import annotations
@@ -10,38 +11,25 @@ from pathlib import Path
 
 import pandas as pd
 
-# table id -> (scenario, stage folder under reports/tables/<scenario>/, DVC stage)
-SOURCES: dict[str, tuple[str, str, str]] = {
-    "6.1": ("discovery", "stats", "stats@discovery"),
-    "6.2": ("discovery", "stats", "stats@discovery"),
-    "6.3": ("discovery", "detection", "detection_tables@discovery"),
-    "6.4": ("discovery", "detection", "detection_tables@discovery"),
-    "6.5": ("discovery", "stats", "stats@discovery"),
-    "6.6": ("discovery", "adversaries", "adversary_tables@discovery"),
-    "6.7": ("discovery", "adversaries", "adversary_tables@discovery"),
-    "6.8": ("vip", "stats", "stats@vip"),
-    "6.9": ("vip", "stats", "stats@vip"),
-    "6.10": ("vip", "detection", "detection_tables@vip"),
-    "6.11": ("vip", "detection", "detection_tables@vip"),
-    "6.12": ("vip", "adversaries", "adversary_tables@vip"),
-    "6.13": ("vip", "adversaries", "adversary_tables@vip"),
-}
+from advcomm.report.thesis_numbering import TableId
+
 STAT_COLUMNS = {"autocorrelation": "Auto-correlation", "entropy": "Entropy"}
+NOT_IN_THESIS = "not in the thesis"
 
 
-def table_path(tables_root: Path, table: str) -> Path:
-    scenario, folder, _ = SOURCES[table]
-    return tables_root / scenario / folder / f"table_{table}.csv"
+def table_path(scenarios_root: Path, table: TableId) -> Path:
+    return scenarios_root / table.scenario / table.source.folder / table.source.file
 
 
-def load_ours(tables_root: Path, table: str) -> pd.DataFrame:
+def load_ours(scenarios_root: Path, name: str, table: TableId) -> pd.DataFrame:
     """Our values of ``table`` as ``table, row, column, mean, std``."""
-    frame = pd.read_csv(table_path(tables_root, table), dtype={"table": str})
-    if SOURCES[table][1] != "stats":
-        return frame
+    frame = pd.read_csv(table_path(scenarios_root, table))
+    if table.kind != "statistics":
+        return frame.assign(table=name)[["table", "row", "column", "mean", "std"]]
+    shown = frame[(frame.agent_type == "cooperative") | frame.agent_type.isin(table.types or ())]
     rows = [
-        (table, record["row"], label, record[f"{stat}_mean"], record[f"{stat}_std"])
-        for record in frame.to_dict(orient="records")
+        (name, record["row"], label, record[f"{stat}_mean"], record[f"{stat}_std"])
+        for record in shown.to_dict(orient="records")
         for stat, label in STAT_COLUMNS.items()
     ]
     return pd.DataFrame(rows, columns=["table", "row", "column", "mean", "std"])
@@ -63,16 +51,19 @@ def side_by_side(ours: pd.DataFrame, reference: pd.DataFrame, table: str) -> pd.
     return merged[["row", "column", "mean_ours", "std_ours", "mean_thesis", "std_thesis"]]
 
 
-def cell(mean: float, std: float) -> str:
-    return "—" if pd.isna(mean) else f"{mean:.4g} ± {std:.3g}"
+def cell(mean: float, std: float, missing: str = "—") -> str:
+    return missing if pd.isna(mean) else f"{mean:.4g} ± {std:.3g}"
 
 
-def to_markdown(frame: pd.DataFrame, table: str, title: str = "") -> str:
-    """Markdown with one column pair per thesis column: ours, then the thesis's."""
+def to_markdown(frame: pd.DataFrame, table: str, title: str = "", in_thesis: bool = True) -> str:
+    """Markdown with one column pair per thesis column: ours, then the thesis's (marked
+    "not in the thesis" for a table the thesis does not have)."""
+    absent = "—" if in_thesis else NOT_IN_THESIS
     columns = list(dict.fromkeys(frame["column"]))
     header = ["", *[part for c in columns for part in (f"{c} — ours", f"{c} — thesis")]]
     lines = [
-        f"**Table {table}**{' — ' + title if title else ''}",
+        f"**Table {table}**{' — ' + title if title else ''}"
+        + ("" if in_thesis else f" ({NOT_IN_THESIS})"),
         "",
         "| " + " | ".join(header) + " |",
         "|" + "---|" * len(header),
@@ -85,9 +76,9 @@ def to_markdown(frame: pd.DataFrame, table: str, title: str = "") -> str:
                 record = by_column.loc[column]
                 values += [
                     cell(record["mean_ours"], record["std_ours"]),
-                    cell(record["mean_thesis"], record["std_thesis"]),
+                    cell(record["mean_thesis"], record["std_thesis"], absent),
                 ]
             else:
-                values += ["—", "—"]
+                values += ["—", "—" if in_thesis else NOT_IN_THESIS]
         lines.append("| " + " | ".join([str(row), *values]) + " |")
     return "\n".join(lines) + "\n"

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import abc
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import ClassVar, NamedTuple
 
 import torch
@@ -72,6 +72,17 @@ class CommsScenario(BaseScenario, abc.ABC):
     # The team role whose body, sensors and (at the start of adversary training) policy
     # an adversary takes over: it passes for one of them.
     adversary_template: ClassVar[str] = COOPERATIVE
+    # How reports name the scenario and its team roles ("<role title> messages" rows).
+    title: ClassVar[str | None] = None
+    role_titles: ClassVar[Mapping[str, str]] = {}
+
+    @classmethod
+    def display_title(cls) -> str:
+        return cls.title or cls.name.replace("_", " ").title()
+
+    @classmethod
+    def role_title(cls, role: str) -> str:
+        return cls.role_titles.get(role, role.replace("_", " ").capitalize())
 
     # ---- what subclasses implement -------------------------------------------------
     @abc.abstractmethod

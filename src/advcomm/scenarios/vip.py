@@ -22,6 +22,9 @@ resolved once per step, in this order:
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import ClassVar
+
 import torch
 from pydantic import (
     NonNegativeFloat,
@@ -95,6 +98,8 @@ class Scenario(CommsScenario):
     Config = Config
     name = "vip"
     adversary_template = REGULAR
+    title = "VIP"
+    role_titles: ClassVar[Mapping[str, str]] = {VIP: "VIP"}
 
     def build(self, world: World) -> None:
         cfg = self.config
