@@ -21,14 +21,10 @@ baseline, ours, baseline, ...) for ``--repeats`` rounds and the median of each i
 Absolute frames/s depend on the machine and its load; what this script reports and what the
 goal refers to is the ratio measured within one run, where both sides saw the same machine.
 
-Threads: ``--threads 1`` (the default) calls ``torch.set_num_threads(1)``. Measured on a
-2-core CPU box shared with other jobs (defaults otherwise): with one thread, rounds agreed
-within a few percent (ratio 0.62, 0.64); with torch's default of 2 threads (``--threads 0``)
-an idle machine gave a higher ratio (0.70) but any other load oversubscribed the cores and
-single runs slowed 2-10x at random (ratio 0.50, one run of the whole script over 6 minutes).
-One thread is slower in absolute terms but gives comparable ratios; the ratio still depends
-on the thread count (our wider MLPs gain more from intra-op threads), so compare like with
-like.
+Threads: ``--threads 1`` (the default) calls ``torch.set_num_threads(1)``, as the stages
+do. With torch's default thread count (``--threads 0``) any other load on a small machine
+oversubscribes its cores and single runs slow down at random, so ratios are only
+comparable at one thread. The measured ratio, with its date and machine, is in the README.
 """
 
 from __future__ import annotations

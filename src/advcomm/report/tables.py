@@ -26,7 +26,9 @@ def load_ours(scenarios_root: Path, name: str, table: TableId) -> pd.DataFrame:
     frame = pd.read_csv(table_path(scenarios_root, table))
     if table.kind != "statistics":
         return frame.assign(table=name)[["table", "row", "column", "mean", "std"]]
-    shown = frame[(frame.agent_type == "cooperative") | frame.agent_type.isin(table.types or ())]
+    shown = frame  # every row, unless the thesis's table shows only some types
+    if table.types is not None:
+        shown = frame[(frame.agent_type == "cooperative") | frame.agent_type.isin(table.types)]
     rows = [
         (name, record["row"], label, record[f"{stat}_mean"], record[f"{stat}_std"])
         for record in shown.to_dict(orient="records")

@@ -45,7 +45,7 @@ class TableId:
 
     scenario: str
     kind: str
-    types: tuple[str, ...] | None = None  # statistics: the types beside the team rows
+    types: tuple[str, ...] | None = None  # statistics: the types beside the team rows (all)
 
     @property
     def source(self) -> Kind:
