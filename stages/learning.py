@@ -14,8 +14,7 @@ from pathlib import Path
 import pandas as pd
 
 from advcomm.cli import InputError, logged_types, run, stage_args, stage_parser
-from advcomm.report.figures import training_curve_path
-from advcomm.report.verdicts import learning, learning_table
+from advcomm.report.verdicts import learning, learning_table, training_curve_path
 
 
 def read_curve(path: Path) -> pd.DataFrame:

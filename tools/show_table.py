@@ -11,9 +11,10 @@ import sys
 from functools import partial
 from pathlib import Path
 
-from advcomm.report.figures import plot_figure, training_curve_path
+from advcomm.report.figures import plot_figure
 from advcomm.report.tables import load_ours, load_reference, side_by_side, to_markdown
 from advcomm.report.thesis_numbering import THESIS_FIGURES, THESIS_TABLES
+from advcomm.report.verdicts import training_curve_path
 from advcomm.scenarios import scenario_class
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -15,7 +15,7 @@ from pathlib import Path
 import yaml
 
 from advcomm.params import Params, ParamsError, parse_params
-from advcomm.tracking import dvc_stage_run
+from advcomm.tracking import dvc_stage_run, tag_active_run
 from advcomm.validation import InputFileError
 
 
@@ -73,6 +73,7 @@ def stage_args(
             raise InputError(
                 f"unknown agent type {args.agent_type!r}; {args.params} knows {', '.join(known)}"
             )
+    tag_active_run({"seed": str(params.seed)})  # the seed every result of the run comes from
     return args, params
 
 

@@ -70,6 +70,12 @@ def stage_run(
         yield run
 
 
+def tag_active_run(tags: Mapping[str, str]) -> None:
+    """Tag the stage's MLflow run, when one is open (under ``dvc repro``)."""
+    if mlflow.active_run() is not None:
+        mlflow.set_tags(dict(tags))
+
+
 @contextmanager
 def dvc_stage_run() -> Iterator[None]:
     """A run named after the DVC stage being executed, when ``dvc repro`` runs us."""

@@ -80,6 +80,7 @@ def test_one_finished_mlflow_run_per_stage_execution(smoke_copy):
     assert len(trained) == 2 * (1 + 4 + 1 + 1)
     for run in trained:  # the stage's own params and metrics land in its one run
         assert run.data.params and run.data.metrics, run.info.run_name
+        assert run.data.tags["seed"] == "0", run.info.run_name
 
 
 def test_report_lists_the_wall_time_of_every_stage_run_before_it(smoke_copy):

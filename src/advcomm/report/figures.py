@@ -18,12 +18,6 @@ def curve_path(scenarios_root: Path, scenario: str, agent_type: str) -> Path:
     return scenarios_root / scenario / "learning" / "curves" / f"{agent_type}.csv"
 
 
-def training_curve_path(data_root: Path, scenario: str, agent_type: str) -> Path:
-    """The curve a training stage writes."""
-    folder = "coop" if agent_type == "cooperative" else f"adv/{agent_type}"
-    return data_root / scenario / folder / "curve.csv"
-
-
 def plot_figure(
     name: str, figure: FigureId, title: str, curves: Callable[[str, str], Path], out: Path
 ) -> None:

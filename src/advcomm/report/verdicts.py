@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Protocol
 
 import numpy as np
@@ -487,6 +488,12 @@ def h6(
         tuple(comparisons),
         notes=notes,
     )
+
+
+def training_curve_path(data_root: Path, scenario: str, agent_type: str) -> Path:
+    """The curve a training stage writes (``cooperative``: the team's)."""
+    folder = "coop" if agent_type == "cooperative" else f"adv/{agent_type}"
+    return data_root / scenario / folder / "curve.csv"
 
 
 # The adversary's training (rewritten) return first; the task return if a curve lacks it.
