@@ -173,5 +173,7 @@ def test_a_change_to_the_communication_graph_makes_every_dependent_stage_stale(s
         graph.write_text(original)
     lock = yaml.safe_load((smoke_copy / "dvc.lock").read_text())
     expected = {s for s in lock["stages"] if TRAINING_COLLECTION_ROLLOUTS.match(s)}
-    assert len(expected) == 2 * (1 + 4 + 1) + 2 * (1 + 4 + 1) + 2 * (4 + 1) + 2
+    n_types = len(yaml.safe_load((smoke_copy / "params.yaml").read_text())["agents"]["types"])
+    per_scenario = (1 + n_types + 1) * 2 + (n_types + 1) + 1  # train, collect, rollouts, multi
+    assert len(expected) == 2 * per_scenario
     assert expected <= stale

@@ -81,6 +81,6 @@ def to_markdown(frame: pd.DataFrame, table: str, title: str = "", in_thesis: boo
                     cell(record["mean_thesis"], record["std_thesis"], absent),
                 ]
             else:
-                values += ["—", "—" if in_thesis else NOT_IN_THESIS]
+                values += ["—", absent]
         lines.append("| " + " | ".join([str(row), *values]) + " |")
     return "\n".join(lines) + "\n"

@@ -47,12 +47,9 @@ def row_logs(
     return team + others
 
 
-def message_rows(scenario: str, logs: Mapping[str, MessageLog]) -> list[tuple]:
-    """(label, messages, agent indices) for every row."""
-    return [
-        (label, log.messages, log.agents_with_role(role))
-        for label, _, log, role in row_logs(scenario, logs)
-    ]
+def message_rows(rows: list[tuple[str, str, MessageLog, str]]) -> list[tuple]:
+    """(label, messages, agent indices) for every row of :func:`row_logs`."""
+    return [(label, log.messages, log.agents_with_role(role)) for label, _, log, role in rows]
 
 
 def message_statistics(
@@ -61,7 +58,7 @@ def message_statistics(
     """Every row's cells (with its agent type and role) and its per-episode values with the
     seed of its log; statistics computed once per row."""
     rows = row_logs(scenario, logs)
-    values = row_statistics(message_rows(scenario, logs), lag=lag, m=m)
+    values = row_statistics(message_rows(rows), lag=lag, m=m)
     episodes = episode_statistics(values)
     seeds = {label: log.metadata["seed"] for label, _, log, _ in rows}
     episodes.insert(1, "seed", episodes["row"].map(seeds))
@@ -87,7 +84,7 @@ def team_summary(scenario: str, logs: Mapping[str, MessageLog]) -> dict:
 def decay_by_row(scenario: str, logs: Mapping[str, MessageLog], lags: range) -> pd.DataFrame:
     """Autocorrelation at each lag for every row: how fast each type's coherence decays."""
     frames = []
-    for label, messages, agents in message_rows(scenario, logs):
+    for label, messages, agents in message_rows(row_logs(scenario, logs)):
         frame = coherence_decay(messages, agents, lags=lags)
         frame.insert(0, "row", label)
         frames.append(frame)
