@@ -3,7 +3,10 @@
 # scenario section (`${key}`), the matrices cross them with `agents.types`, so a scenario
 # section or an agent type added there adds its stages here unedited. A stage that reads
 # a whole family depends on its folder (data/<s>/messages, .../rollouts, reports/scenarios).
-# See README and docs/architecture.md.
+# Every stage covers all of `seeds`: a path with {seed} (left alone by DVC and the shell)
+# is filled in per seed by the stage, which runs the seeds side by side (parallel.workers)
+# and keeps finished ones (persist: true, with a stamp per seed), so adding a seed runs
+# only its work. See README, docs/architecture.md and docs/decisions.md ("Seeds").
 stages:
   random_baseline:
     foreach: ${scenarios}
@@ -21,7 +24,7 @@ stages:
         - src/advcomm/tracking.py
         - src/advcomm/validation.py
       params:
-        - seed
+        - seeds
         - check
         - scenarios.${key}
       metrics:
@@ -31,7 +34,9 @@ stages:
   train_coop:
     foreach: ${scenarios}
     do:
-      cmd: python stages/train_coop.py --scenario ${key} --out data/${key}/coop
+      cmd: >-
+        python stages/train_coop.py --scenario ${key} --out data/${key}/coop/seed_{seed}
+        --checkpoints data/${key}/checkpoints/coop/seed_{seed}
       deps:
         - stages/train_coop.py
         - src/advcomm/__init__.py
@@ -40,6 +45,7 @@ stages:
         - src/advcomm/comms
         - src/advcomm/detection
         - src/advcomm/devices.py
+        - src/advcomm/engine.py
         - src/advcomm/keys.py
         - src/advcomm/messages
         - src/advcomm/models
@@ -47,27 +53,24 @@ stages:
         - src/advcomm/registries.py
         - src/advcomm/roles.py
         - src/advcomm/scenarios
+        - src/advcomm/seed_jobs.py
+        - src/advcomm/seed_layout.py
         - src/advcomm/tracking.py
         - src/advcomm/training
         - src/advcomm/validation.py
       params:
-        - seed
+        - seeds
         - device
         - model
         - training
         - schedule.cooperative_iterations
         - scenarios.${key}
       outs:
-        - data/${key}/coop/policy.pt
-        - data/${key}/coop/checkpoints:   # resume after a kill: kept between runs
+        - data/${key}/coop:                    # seed_<k>/: policy.pt, curve.csv
+            persist: true                      # finished seeds are kept (stamps)
+        - data/${key}/checkpoints/coop:        # resume after a kill: kept between runs
             persist: true
             cache: false
-      plots:
-        - data/${key}/coop/curve.csv:
-            persist: true
-            cache: false
-            x: iteration
-            y: cooperative_return
 
   train_adversary:
     matrix:
@@ -76,8 +79,9 @@ stages:
     cmd: >-
       python stages/train_adversary.py --scenario ${item.scenario}
       --agent-type ${item.agent_type}
-      --coop-policy data/${item.scenario}/coop/policy.pt
-      --out data/${item.scenario}/adv/${item.agent_type}
+      --coop-policy data/${item.scenario}/coop/seed_{seed}/policy.pt
+      --out data/${item.scenario}/adv/${item.agent_type}/seed_{seed}
+      --checkpoints data/${item.scenario}/checkpoints/adv/${item.agent_type}/seed_{seed}
     deps:
       - stages/train_adversary.py
       - src/advcomm/__init__.py
@@ -86,6 +90,7 @@ stages:
       - src/advcomm/comms
       - src/advcomm/detection
       - src/advcomm/devices.py
+      - src/advcomm/engine.py
       - src/advcomm/keys.py
       - src/advcomm/messages
       - src/advcomm/models
@@ -93,12 +98,14 @@ stages:
       - src/advcomm/registries.py
       - src/advcomm/roles.py
       - src/advcomm/scenarios
+      - src/advcomm/seed_jobs.py
+      - src/advcomm/seed_layout.py
       - src/advcomm/tracking.py
       - src/advcomm/training
       - src/advcomm/validation.py
-      - data/${item.scenario}/coop/policy.pt
+      - data/${item.scenario}/coop
     params:
-      - seed
+      - seeds
       - device
       - model
       - training
@@ -106,24 +113,21 @@ stages:
       - schedule.adversary_iterations
       - scenarios.${item.scenario}
     outs:
-      - data/${item.scenario}/adv/${item.agent_type}/policy.pt
-      - data/${item.scenario}/adv/${item.agent_type}/checkpoints:
+      - data/${item.scenario}/adv/${item.agent_type}:
+          persist: true
+      - data/${item.scenario}/checkpoints/adv/${item.agent_type}:
           persist: true
           cache: false
-    plots:
-      - data/${item.scenario}/adv/${item.agent_type}/curve.csv:
-          persist: true
-          cache: false
-          x: iteration
-          y: adversary_task_return
 
   train_omniscient:
     foreach: ${scenarios}
     do:
       cmd: >-
         python stages/train_omniscient.py --scenario ${key}
-        --malicious-policy data/${key}/adv/malicious/policy.pt
-        --detector data/${key}/detector/detector.pt --out data/${key}/adv/omniscient
+        --malicious-policy data/${key}/adv/malicious/seed_{seed}/policy.pt
+        --detector data/${key}/detector/seed_{seed}/detector.pt
+        --out data/${key}/adv/omniscient/seed_{seed}
+        --checkpoints data/${key}/checkpoints/adv/omniscient/seed_{seed}
       deps:
         - stages/train_omniscient.py
         - src/advcomm/__init__.py
@@ -132,6 +136,7 @@ stages:
         - src/advcomm/comms
         - src/advcomm/detection
         - src/advcomm/devices.py
+        - src/advcomm/engine.py
         - src/advcomm/keys.py
         - src/advcomm/messages
         - src/advcomm/models
@@ -139,13 +144,15 @@ stages:
         - src/advcomm/registries.py
         - src/advcomm/roles.py
         - src/advcomm/scenarios
+        - src/advcomm/seed_jobs.py
+        - src/advcomm/seed_layout.py
         - src/advcomm/tracking.py
         - src/advcomm/training
         - src/advcomm/validation.py
-        - data/${key}/adv/malicious/policy.pt
+        - data/${key}/adv/malicious
         - data/${key}/detector
       params:
-        - seed
+        - seeds
         - device
         - model
         - training
@@ -153,23 +160,19 @@ stages:
         - schedule.omniscient_iterations
         - scenarios.${key}
       outs:
-        - data/${key}/adv/omniscient/policy.pt
-        - data/${key}/adv/omniscient/checkpoints:
+        - data/${key}/adv/omniscient:
+            persist: true
+        - data/${key}/checkpoints/adv/omniscient:
             persist: true
             cache: false
-      plots:
-        - data/${key}/adv/omniscient/curve.csv:
-            persist: true
-            cache: false
-            x: iteration
-            y: adversary_task_return
 
   collect_cooperative:
     foreach: ${scenarios}
     do:
       cmd: >-
         python stages/collect_messages.py --scenario ${key} --agent-type cooperative
-        --policy data/${key}/coop/policy.pt --out data/${key}/messages/cooperative.npz
+        --policy data/${key}/coop/seed_{seed}/policy.pt
+        --out data/${key}/messages/cooperative/seed_{seed}.npz
       deps:
         - stages/collect_messages.py
         - src/advcomm/__init__.py
@@ -178,6 +181,7 @@ stages:
         - src/advcomm/comms
         - src/advcomm/detection
         - src/advcomm/devices.py
+        - src/advcomm/engine.py
         - src/advcomm/keys.py
         - src/advcomm/messages
         - src/advcomm/models
@@ -186,17 +190,20 @@ stages:
         - src/advcomm/roles.py
         - src/advcomm/rollouts
         - src/advcomm/scenarios
+        - src/advcomm/seed_jobs.py
+        - src/advcomm/seed_layout.py
         - src/advcomm/tracking.py
         - src/advcomm/training
         - src/advcomm/validation.py
-        - data/${key}/coop/policy.pt
+        - data/${key}/coop
       params:
-        - seed
+        - seeds
         - collect
         - agents
         - scenarios.${key}
       outs:
-        - data/${key}/messages/cooperative.npz
+        - data/${key}/messages/cooperative:
+            persist: true
 
   collect_messages:
     matrix:
@@ -205,8 +212,8 @@ stages:
     cmd: >-
       python stages/collect_messages.py --scenario ${item.scenario}
       --agent-type ${item.agent_type}
-      --policy data/${item.scenario}/adv/${item.agent_type}/policy.pt
-      --out data/${item.scenario}/messages/${item.agent_type}.npz
+      --policy data/${item.scenario}/adv/${item.agent_type}/seed_{seed}/policy.pt
+      --out data/${item.scenario}/messages/${item.agent_type}/seed_{seed}.npz
     deps:
       - stages/collect_messages.py
       - src/advcomm/__init__.py
@@ -215,6 +222,7 @@ stages:
       - src/advcomm/comms
       - src/advcomm/detection
       - src/advcomm/devices.py
+      - src/advcomm/engine.py
       - src/advcomm/keys.py
       - src/advcomm/messages
       - src/advcomm/models
@@ -223,24 +231,28 @@ stages:
       - src/advcomm/roles.py
       - src/advcomm/rollouts
       - src/advcomm/scenarios
+      - src/advcomm/seed_jobs.py
+      - src/advcomm/seed_layout.py
       - src/advcomm/tracking.py
       - src/advcomm/training
       - src/advcomm/validation.py
-      - data/${item.scenario}/adv/${item.agent_type}/policy.pt
+      - data/${item.scenario}/adv/${item.agent_type}
     params:
-      - seed
+      - seeds
       - collect
       - agents
       - scenarios.${item.scenario}
     outs:
-      - data/${item.scenario}/messages/${item.agent_type}.npz
+      - data/${item.scenario}/messages/${item.agent_type}:
+          persist: true
 
   collect_omniscient:
     foreach: ${scenarios}
     do:
       cmd: >-
         python stages/collect_messages.py --scenario ${key} --agent-type omniscient
-        --policy data/${key}/adv/omniscient/policy.pt --out data/${key}/messages/omniscient.npz
+        --policy data/${key}/adv/omniscient/seed_{seed}/policy.pt
+        --out data/${key}/messages/omniscient/seed_{seed}.npz
       deps:
         - stages/collect_messages.py
         - src/advcomm/__init__.py
@@ -249,6 +261,7 @@ stages:
         - src/advcomm/comms
         - src/advcomm/detection
         - src/advcomm/devices.py
+        - src/advcomm/engine.py
         - src/advcomm/keys.py
         - src/advcomm/messages
         - src/advcomm/models
@@ -257,17 +270,20 @@ stages:
         - src/advcomm/roles.py
         - src/advcomm/rollouts
         - src/advcomm/scenarios
+        - src/advcomm/seed_jobs.py
+        - src/advcomm/seed_layout.py
         - src/advcomm/tracking.py
         - src/advcomm/training
         - src/advcomm/validation.py
-        - data/${key}/adv/omniscient/policy.pt
+        - data/${key}/adv/omniscient
       params:
-        - seed
+        - seeds
         - collect
         - agents
         - scenarios.${key}
       outs:
-        - data/${key}/messages/omniscient.npz
+        - data/${key}/messages/omniscient:
+            persist: true
 
   stats:
     foreach: ${scenarios}
@@ -289,11 +305,13 @@ stages:
         - src/advcomm/report/plots.py
         - src/advcomm/roles.py
         - src/advcomm/scenarios
+        - src/advcomm/seed_layout.py
         - src/advcomm/stats
         - src/advcomm/tracking.py
         - src/advcomm/validation.py
         - data/${key}/messages
       params:
+        - seeds
         - stats
         - agents.types
       outs:
@@ -315,26 +333,31 @@ stages:
     do:
       cmd: >-
         python stages/train_detector.py --scenario ${key}
-        --log data/${key}/messages/cooperative.npz --out data/${key}/detector
+        --log data/${key}/messages/cooperative/seed_{seed}.npz
+        --out data/${key}/detector/seed_{seed}
       deps:
         - stages/train_detector.py
         - src/advcomm/__init__.py
         - src/advcomm/cli.py
         - src/advcomm/detection
         - src/advcomm/devices.py
+        - src/advcomm/engine.py
         - src/advcomm/messages
         - src/advcomm/params.py
         - src/advcomm/registries.py
         - src/advcomm/roles.py
         - src/advcomm/scenarios
+        - src/advcomm/seed_jobs.py
+        - src/advcomm/seed_layout.py
         - src/advcomm/tracking.py
         - src/advcomm/validation.py
-        - data/${key}/messages/cooperative.npz
+        - data/${key}/messages/cooperative
       params:
-        - seed
+        - seeds
         - detection
       outs:
-        - data/${key}/detector
+        - data/${key}/detector:
+            persist: true
 
   score:
     matrix:
@@ -342,9 +365,9 @@ stages:
       agent_type: ${agents.types}
     cmd: >-
       python stages/score.py --agent-type ${item.agent_type}
-      --log data/${item.scenario}/messages/${item.agent_type}.npz
-      --detectors data/${item.scenario}/detector
-      --out data/${item.scenario}/scores/${item.agent_type}.json
+      --log data/${item.scenario}/messages/${item.agent_type}/seed_{seed}.npz
+      --detectors data/${item.scenario}/detector/seed_{seed}
+      --out data/${item.scenario}/scores/${item.agent_type}/seed_{seed}.json
     deps:
       - stages/score.py
       - src/advcomm/__init__.py
@@ -354,6 +377,7 @@ stages:
       - src/advcomm/comms/graph.py
       - src/advcomm/detection
       - src/advcomm/devices.py
+      - src/advcomm/engine.py
       - src/advcomm/evaluation/__init__.py
       - src/advcomm/evaluation/detection.py
       - src/advcomm/evaluation/roles.py
@@ -363,14 +387,18 @@ stages:
       - src/advcomm/registries.py
       - src/advcomm/roles.py
       - src/advcomm/scenarios
+      - src/advcomm/seed_jobs.py
+      - src/advcomm/seed_layout.py
       - src/advcomm/tracking.py
       - src/advcomm/validation.py
       - data/${item.scenario}/detector
-      - data/${item.scenario}/messages/${item.agent_type}.npz
+      - data/${item.scenario}/messages/${item.agent_type}
     params:
+      - seeds
       - detection.filter
     outs:
-      - data/${item.scenario}/scores/${item.agent_type}.json
+      - data/${item.scenario}/scores/${item.agent_type}:
+          persist: true
 
   filtered_rollouts:
     matrix:
@@ -379,11 +407,11 @@ stages:
     cmd: >-
       python stages/filtered_rollouts.py --scenario ${item.scenario}
       --agent-type ${item.agent_type}
-      --policy data/${item.scenario}/adv/${item.agent_type}/policy.pt
-      --detector data/${item.scenario}/detector/detector.pt
-      --unfiltered data/${item.scenario}/messages/${item.agent_type}.npz
-      --out-log data/${item.scenario}/rollouts/${item.agent_type}_filtered.npz
-      --out data/${item.scenario}/rollouts/${item.agent_type}.json
+      --policy data/${item.scenario}/adv/${item.agent_type}/seed_{seed}/policy.pt
+      --detector data/${item.scenario}/detector/seed_{seed}/detector.pt
+      --unfiltered data/${item.scenario}/messages/${item.agent_type}/seed_{seed}.npz
+      --out-log data/${item.scenario}/rollouts/${item.agent_type}/seed_{seed}_filtered.npz
+      --out data/${item.scenario}/rollouts/${item.agent_type}/seed_{seed}.json
     deps:
       - stages/filtered_rollouts.py
       - src/advcomm/__init__.py
@@ -392,6 +420,7 @@ stages:
       - src/advcomm/comms
       - src/advcomm/detection
       - src/advcomm/devices.py
+      - src/advcomm/engine.py
       - src/advcomm/evaluation/__init__.py
       - src/advcomm/evaluation/returns.py
       - src/advcomm/evaluation/roles.py
@@ -403,32 +432,34 @@ stages:
       - src/advcomm/roles.py
       - src/advcomm/rollouts
       - src/advcomm/scenarios
+      - src/advcomm/seed_jobs.py
+      - src/advcomm/seed_layout.py
       - src/advcomm/tracking.py
       - src/advcomm/training
       - src/advcomm/validation.py
-      - data/${item.scenario}/adv/${item.agent_type}/policy.pt
+      - data/${item.scenario}/adv/${item.agent_type}
       - data/${item.scenario}/detector
-      - data/${item.scenario}/messages/${item.agent_type}.npz
+      - data/${item.scenario}/messages/${item.agent_type}
     params:
-      - seed
+      - seeds
       - collect
       - agents
       - detection.filter
       - scenarios.${item.scenario}
     outs:
-      - data/${item.scenario}/rollouts/${item.agent_type}_filtered.npz
-      - data/${item.scenario}/rollouts/${item.agent_type}.json
+      - data/${item.scenario}/rollouts/${item.agent_type}:
+          persist: true
 
   filtered_omniscient:
     foreach: ${scenarios}
     do:
       cmd: >-
         python stages/filtered_rollouts.py --scenario ${key} --agent-type omniscient
-        --policy data/${key}/adv/omniscient/policy.pt
-        --detector data/${key}/detector/detector.pt
-        --unfiltered data/${key}/messages/omniscient.npz
-        --out-log data/${key}/rollouts/omniscient_filtered.npz
-        --out data/${key}/rollouts/omniscient.json
+        --policy data/${key}/adv/omniscient/seed_{seed}/policy.pt
+        --detector data/${key}/detector/seed_{seed}/detector.pt
+        --unfiltered data/${key}/messages/omniscient/seed_{seed}.npz
+        --out-log data/${key}/rollouts/omniscient/seed_{seed}_filtered.npz
+        --out data/${key}/rollouts/omniscient/seed_{seed}.json
       deps:
         - stages/filtered_rollouts.py
         - src/advcomm/__init__.py
@@ -437,6 +468,7 @@ stages:
         - src/advcomm/comms
         - src/advcomm/detection
         - src/advcomm/devices.py
+        - src/advcomm/engine.py
         - src/advcomm/evaluation/__init__.py
         - src/advcomm/evaluation/returns.py
         - src/advcomm/evaluation/roles.py
@@ -448,21 +480,23 @@ stages:
         - src/advcomm/roles.py
         - src/advcomm/rollouts
         - src/advcomm/scenarios
+        - src/advcomm/seed_jobs.py
+        - src/advcomm/seed_layout.py
         - src/advcomm/tracking.py
         - src/advcomm/training
         - src/advcomm/validation.py
-        - data/${key}/adv/omniscient/policy.pt
+        - data/${key}/adv/omniscient
         - data/${key}/detector
-        - data/${key}/messages/omniscient.npz
+        - data/${key}/messages/omniscient
       params:
-        - seed
+        - seeds
         - collect
         - agents
         - detection.filter
         - scenarios.${key}
       outs:
-        - data/${key}/rollouts/omniscient_filtered.npz
-        - data/${key}/rollouts/omniscient.json
+        - data/${key}/rollouts/omniscient:
+            persist: true
 
   detection_tables:
     foreach: ${scenarios}
@@ -481,12 +515,13 @@ stages:
         - src/advcomm/registries.py
         - src/advcomm/roles.py
         - src/advcomm/scenarios
+        - src/advcomm/seed_layout.py
         - src/advcomm/tracking.py
         - src/advcomm/validation.py
         - data/${key}/scores
         - data/${key}/rollouts
       params:
-        - seed
+        - seeds
         - agents.types
       outs:
         - reports/scenarios/${key}/detection:
@@ -497,8 +532,8 @@ stages:
     do:
       cmd: >-
         python stages/multi_adversary.py --scenario ${key}
-        --malicious-policy data/${key}/adv/malicious/policy.pt
-        --detector data/${key}/detector/detector.pt --out data/${key}/multi
+        --malicious-policy data/${key}/adv/malicious/seed_{seed}/policy.pt
+        --detector data/${key}/detector/seed_{seed}/detector.pt --out data/${key}/multi/seed_{seed}
       deps:
         - stages/multi_adversary.py
         - src/advcomm/__init__.py
@@ -507,6 +542,7 @@ stages:
         - src/advcomm/comms
         - src/advcomm/detection
         - src/advcomm/devices.py
+        - src/advcomm/engine.py
         - src/advcomm/evaluation/__init__.py
         - src/advcomm/evaluation/detection.py
         - src/advcomm/evaluation/returns.py
@@ -519,18 +555,21 @@ stages:
         - src/advcomm/roles.py
         - src/advcomm/rollouts
         - src/advcomm/scenarios
+        - src/advcomm/seed_jobs.py
+        - src/advcomm/seed_layout.py
         - src/advcomm/tracking.py
         - src/advcomm/training
         - src/advcomm/validation.py
-        - data/${key}/adv/malicious/policy.pt
+        - data/${key}/adv/malicious
         - data/${key}/detector
       params:
-        - seed
+        - seeds
         - collect
         - detection.filter
         - scenarios.${key}
       outs:
-        - data/${key}/multi
+        - data/${key}/multi:
+            persist: true
 
   adversary_tables:
     foreach: ${scenarios}
@@ -549,10 +588,13 @@ stages:
         - src/advcomm/registries.py
         - src/advcomm/roles.py
         - src/advcomm/scenarios
+        - src/advcomm/seed_layout.py
         - src/advcomm/tracking.py
         - src/advcomm/validation.py
         - data/${key}/rollouts
         - data/${key}/multi
+      params:
+        - seeds
       outs:
         - reports/scenarios/${key}/adversaries:
             cache: false
@@ -573,14 +615,17 @@ stages:
         - src/advcomm/params.py
         - src/advcomm/registries.py
         - src/advcomm/report/__init__.py
+        - src/advcomm/report/over_seeds.py
         - src/advcomm/report/verdicts.py
         - src/advcomm/roles.py
         - src/advcomm/scenarios
+        - src/advcomm/seed_layout.py
         - src/advcomm/tracking.py
         - src/advcomm/validation.py
-        - data/${key}/coop/curve.csv
+        - data/${key}/coop
         - data/${key}/adv
       params:
+        - seeds
         - agents.types
       outs:
         - reports/scenarios/${key}/learning:
@@ -604,19 +649,21 @@ stages:
       - src/advcomm/report/__init__.py
       - src/advcomm/report/document.py
       - src/advcomm/report/figures.py
+      - src/advcomm/report/over_seeds.py
       - src/advcomm/report/plots.py
       - src/advcomm/report/tables.py
       - src/advcomm/report/thesis_numbering.py
       - src/advcomm/report/verdicts.py
       - src/advcomm/roles.py
       - src/advcomm/scenarios
+      - src/advcomm/seed_layout.py
       - src/advcomm/tracking.py
       - src/advcomm/validation.py
       - reference/thesis_tables.csv
       - reference/thesis_verdicts.csv
       - reports/scenarios
     params:
-      - seed
+      - seeds
       - device
       - agents.types
       - scenarios
@@ -645,9 +692,12 @@ stages:
         - src/advcomm/report/animation.py
         - src/advcomm/roles.py
         - src/advcomm/scenarios
+        - src/advcomm/seed_layout.py
         - src/advcomm/tracking.py
         - src/advcomm/validation.py
         - data/${key}/rollouts
+      params:
+        - seeds
       outs:
         - reports/animations/${key}:
             cache: false

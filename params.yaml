@@ -1,6 +1,9 @@
 # advcomm pipeline parameters: the thesis profile (Tables B.1 and B.2).
 # Every section is validated (src/advcomm/params.py); unknown keys are errors.
-seed: 0
+seeds: [0, 1, 2]      # every training, collection, detector and rollout result, once per seed
+parallel:             # where independent per-seed work runs; changes no result
+  workers: 0          # at most this many at a time; 0: one per CPU core
+  address: null       # a Ray cluster (e.g. 127.0.0.2:6379); null: a local Ray per stage
 device: auto          # auto | cpu | cuda
 
 scenarios:

@@ -16,7 +16,10 @@ episodes, networks, PPO minibatches, windows) stays the thesis's, so:
 
 Stages run one at a time in ``dvc repro`` order (``dvc repro --single-item``), each timed
 from its launch to its exit, so DVC's own overhead is included. The target counts are read
-from the unmodified ``params.yaml``. Prints a Markdown table and writes it as CSV.
+from the unmodified ``params.yaml``. The timing profile runs one seed, so the projection
+is the time of one seed; the summary also states it for every seed of ``params.yaml`` run
+one after another (``parallel.workers`` seeds at a time divide the training stages' share).
+Prints a Markdown table and writes it as CSV.
 """
 
 from __future__ import annotations
@@ -142,10 +145,12 @@ def describe(
 
 
 def new_runs(client: MlflowClient, seen: set[str]) -> list[str]:
+    """The seed runs (``seed`` tag) a stage logged since the last call."""
     experiment = client.get_experiment_by_name(EXPERIMENT)
     if experiment is None:
         return []
-    ids = [r.info.run_id for r in client.search_runs([experiment.experiment_id])]
+    runs = client.search_runs([experiment.experiment_id])
+    ids = [r.info.run_id for r in runs if "seed" in r.data.tags]
     fresh = [i for i in ids if i not in seen]
     seen.update(fresh)
     return fresh
@@ -158,7 +163,7 @@ def write_csv(path: Path, rows: list[StageTime]) -> None:
         writer.writerows({**asdict(r), "projected_s": round(r.projected_s, 1)} for r in rows)
 
 
-def summary(rows: list[StageTime]) -> str:
+def summary(rows: list[StageTime], seeds: int) -> str:
     """Markdown: stages grouped by kind and scenario, then the totals."""
     groups: dict[str, list[StageTime]] = {}
     for r in rows:
@@ -179,7 +184,10 @@ def summary(rows: list[StageTime]) -> str:
     measured = sum(r.measured_s for r in rows) / 3600
     projected = sum(r.projected_s for r in rows) / 3600
     lines.append(f"| **all** | {len(rows)} | {measured * 60:.1f} | | {projected * 60:.1f} |")
-    lines.append(f"\nthesis profile: {projected:.1f} h projected ({measured:.2f} h measured)")
+    lines.append(
+        f"\nthesis profile: {projected:.1f} h projected for one seed ({measured:.2f} h "
+        f"measured); its {seeds} seeds one after another: {projected * seeds:.1f} h"
+    )
     return "\n".join(lines)
 
 
@@ -227,7 +235,7 @@ def main() -> None:
         rows.append(timed)
         write_csv(args.out, rows)  # an interrupted run keeps what it measured
         print(f"{stage}: {seconds:.1f} s -> {timed.projected_s:.1f} s", flush=True)
-    print(summary(rows))
+    print(summary(rows, len(thesis.seeds)))
     print(f"per-stage CSV: {args.out}; run in {copy}")
 
 

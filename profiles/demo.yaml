@@ -1,5 +1,6 @@
 # Demo profile: learns visibly on a 2-core CPU in under an hour (`make demo`).
 # Smaller team networks, shorter episodes and fewer PPO epochs than the thesis run.
+seeds: [0]
 scenarios:
   discovery: {num_envs: 32, max_steps: 100}
   vip: {num_envs: 32, max_steps: 100}

@@ -1,4 +1,5 @@
-"""Stage collect_messages: record every message a trained policy's agents send."""
+"""Stage collect_messages: record every message a trained policy's agents send, once per
+seed (that seed's policy, evaluated on episodes seeded with it)."""
 
 from __future__ import annotations
 
@@ -7,18 +8,35 @@ from pathlib import Path
 from advcomm.cli import InputError, logged_types, run, stage_args, stage_parser
 from advcomm.messages import write_log
 from advcomm.rollouts.record import message_log
+from advcomm.seed_jobs import SeedJob, run_per_seed
 from advcomm.training.policy_file import load_policy
+
+
+def check(job: SeedJob) -> None:
+    _, meta = load_policy(job.args.policy)
+    if meta["scenario"] != job.args.scenario:
+        raise InputError(
+            f"{job.args.policy} was trained on {meta['scenario']}, not {job.args.scenario}"
+        )
+
+
+def collect(job: SeedJob) -> None:
+    args = job.args
+    write_log(args.out, message_log(job.params, args.scenario, args.agent_type, args.policy))
+
+
+def reuse_keys(scenario: str) -> tuple[str, ...]:
+    """The params a seed's result depends on: dvc.yaml's for this stage, less seeds."""
+    return ("collect", "agents", f"scenarios.{scenario}")
 
 
 def main() -> None:
     parser = stage_parser(__doc__, agent_type=True)
     parser.add_argument("--policy", type=Path, required=True)
-    parser.add_argument("--out", type=Path, required=True, help="message log (.npz)")
+    parser.add_argument("--out", type=Path, required=True, help="a seed's message log (.npz)")
     args, params = stage_args(parser, logged_types)
-    _, meta = load_policy(args.policy)
-    if meta["scenario"] != args.scenario:
-        raise InputError(f"{args.policy} was trained on {meta['scenario']}, not {args.scenario}")
-    write_log(args.out, message_log(params, args.scenario, args.agent_type, args.policy))
+    keys = reuse_keys(args.scenario)
+    run_per_seed("collect_messages", args, params, collect, params_keys=keys, check=check)
 
 
 if __name__ == "__main__":

@@ -2,12 +2,15 @@
 6.3/6.10) and the returns with and without filtering (``filtering.csv``; 6.4/6.11), plus the
 detection rates (AUC, TPR, FPR, W=1 ablation, window-level score spread) the thesis does
 not report, and the per-episode values the report's verdicts bootstrap over:
-``episode_returns.csv`` (H4), ``auc_episodes.csv`` and ``auc_pairs.csv`` (H3)."""
+``episode_returns.csv`` (H4), ``auc_episodes.csv`` and ``auc_pairs.csv`` (H3). One folder
+per seed, ``<tables>/seed_<k>/``; the report pools them."""
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
+
+import pandas as pd
 
 from advcomm.cli import InputError, run, stage_args, stage_parser
 from advcomm.evaluation.tables import (
@@ -16,13 +19,16 @@ from advcomm.evaluation.tables import (
     filtering_table,
     rates_table,
     score_table,
+    write_tables,
 )
+from advcomm.seed_layout import seed_entry
 
 
-def read_results(folder: Path, agent_types: list[str]) -> dict[str, dict]:
+def read_results(folder: Path, agent_types: list[str], seed: int) -> dict[str, dict]:
+    """Each type's result of one seed: ``<folder>/<type>/seed_<k>.json``."""
     results = {}
     for agent_type in agent_types:
-        path = folder / f"{agent_type}.json"
+        path = seed_entry(folder / agent_type, seed, ".json")
         try:
             results[agent_type] = json.loads(path.read_text())
         except (OSError, json.JSONDecodeError) as err:
@@ -36,10 +42,16 @@ def main() -> None:
     parser.add_argument("--rollouts", type=Path, required=True)
     parser.add_argument("--tables", type=Path, required=True)
     args, params = stage_args(parser)
-    scores = read_results(args.scores, params.agents.types)
-    returns = read_results(args.rollouts, params.agents.types)
-    counts, pairs = auc_tables(scores, params.seed)
-    frames = {  # all built before any is written: a stale input leaves no partial folder
+    frames = {seed: seed_tables(args, params.agents.types, seed) for seed in params.seeds}
+    for seed, tables in frames.items():  # all built before any is written
+        write_tables(seed_entry(args.tables, seed), tables)
+
+
+def seed_tables(args, agent_types: list[str], seed: int) -> dict[str, pd.DataFrame]:
+    scores = read_results(args.scores, agent_types, seed)
+    returns = read_results(args.rollouts, agent_types, seed)
+    counts, pairs = auc_tables(scores, seed)
+    return {
         "scores": score_table(scores),
         "filtering": filtering_table(returns),
         "detection_rates": rates_table(scores, returns),
@@ -47,9 +59,6 @@ def main() -> None:
         "auc_episodes": counts,
         "auc_pairs": pairs,
     }
-    args.tables.mkdir(parents=True, exist_ok=True)
-    for name, frame in frames.items():
-        frame.to_csv(args.tables / f"{name}.csv", index=False)
 
 
 if __name__ == "__main__":

@@ -2,7 +2,7 @@
 
 The filter-off episodes are the collect_messages log of the same policy and seed; this
 stage replays them with the filter on, writes that log (its ``filtered`` flags show who
-was silenced when) and both sides' returns.
+was silenced when) and both sides' returns, once per seed.
 """
 
 from __future__ import annotations
@@ -15,19 +15,14 @@ from advcomm.detection import TemporalDetector
 from advcomm.evaluation.returns import episode_returns
 from advcomm.messages import read_log, write_log
 from advcomm.rollouts.record import message_log
+from advcomm.seed_jobs import SeedJob, run_per_seed
 from advcomm.training.policy_file import load_policy
 
 
-def main() -> None:
-    parser = stage_parser(__doc__, agent_type=True)
-    parser.add_argument("--policy", type=Path, required=True)
-    parser.add_argument("--detector", type=Path, required=True)
-    parser.add_argument("--unfiltered", type=Path, required=True, help="the filter-off log")
-    parser.add_argument("--out-log", type=Path, required=True)
-    parser.add_argument("--out", type=Path, required=True, help="returns JSON")
-    args, params = stage_args(parser, logged_types)
+def check(job: SeedJob) -> None:
+    args, params = job.args, job.params
     load_policy(args.policy)
-    window = TemporalDetector.load(args.detector).window
+    TemporalDetector.load(args.detector)
     unfiltered = read_log(args.unfiltered)
     collected = (unfiltered.metadata["seed"], unfiltered.n_episodes)
     if collected != (params.seed, params.collect.episodes):
@@ -35,17 +30,44 @@ def main() -> None:
             f"{args.unfiltered} holds other episodes (seed, episodes) = {collected}, params "
             f"ask for {(params.seed, params.collect.episodes)}: re-run collect_messages"
         )
+
+
+def replay(job: SeedJob) -> None:
+    args = job.args
+    window = TemporalDetector.load(args.detector).window
     filtered = message_log(
-        params, args.scenario, args.agent_type, args.policy, detector=args.detector, window=window
+        job.params,
+        args.scenario,
+        args.agent_type,
+        args.policy,
+        detector=args.detector,
+        window=window,
     )
     write_log(args.out_log, filtered)
     summary = {
         "agent_type": args.agent_type,
         "with_filtering": episode_returns(filtered),
-        "without_filtering": episode_returns(unfiltered),
+        "without_filtering": episode_returns(read_log(args.unfiltered)),
     }
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(summary, indent=2) + "\n")
+
+
+def reuse_keys(scenario: str) -> tuple[str, ...]:
+    """The params a seed's result depends on: dvc.yaml's for this stage, less seeds."""
+    return ("collect", "agents", "detection.filter", f"scenarios.{scenario}")
+
+
+def main() -> None:
+    parser = stage_parser(__doc__, agent_type=True)
+    parser.add_argument("--policy", type=Path, required=True)
+    parser.add_argument("--detector", type=Path, required=True)
+    parser.add_argument("--unfiltered", type=Path, required=True, help="the filter-off log")
+    parser.add_argument("--out-log", type=Path, required=True, help="a seed's filter-on log")
+    parser.add_argument("--out", type=Path, required=True, help="a seed's returns JSON")
+    args, params = stage_args(parser, logged_types)
+    keys = reuse_keys(args.scenario)
+    run_per_seed("filtered_rollouts", args, params, replay, params_keys=keys, check=check)
 
 
 if __name__ == "__main__":

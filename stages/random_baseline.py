@@ -20,7 +20,7 @@ def main() -> None:
         num_envs=section.num_envs,
         max_steps=section.max_steps,
         episodes=params.check.episodes,
-        seed=params.seed,
+        seed=params.seeds[0],  # a property of the scenario, not of a trained seed
     )
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(summary, indent=2) + "\n")

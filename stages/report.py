@@ -1,5 +1,6 @@
-"""Stage report: every thesis table (ours beside the thesis's), Figures 6.1-6.5, the
-per-hypothesis verdicts (bootstrap intervals over the table stages' per-episode CSVs),
+"""Stage report: every thesis table (ours, over seeds, beside the thesis's), Figures
+6.1-6.5 over seeds, the per-hypothesis verdicts (bootstrap intervals over the table stages'
+per-episode CSVs, seeds then episodes),
 whether each adversary learned (``tables/learning_<scenario>.csv``) and the run's
 provenance, logged as a parent MLflow run. It reads one folder per scenario of
 ``params.yaml`` (``reports/scenarios/<scenario>/``); a scenario the thesis lacks gets every
@@ -20,16 +21,20 @@ from advcomm.devices import resolve_device
 from advcomm.report import verdicts
 from advcomm.report.document import agreement_table, report_markdown
 from advcomm.report.figures import curve_path, plot_figure
-from advcomm.report.tables import load_ours, load_reference, side_by_side, to_markdown
+from advcomm.report.tables import load_ours, load_reference, per_seed, side_by_side, to_markdown
 from advcomm.report.thesis_numbering import TableId, in_thesis, report_figures, report_tables
+from advcomm.seed_layout import seed_entry
 from advcomm.tracking import EXPERIMENT, git_commit, stage_run, tracking_uri
 
 
-def long_tables(scenarios_root: Path, tables: dict[str, TableId]) -> dict[str, pd.DataFrame]:
+def seed_tables(
+    scenarios_root: Path, tables: dict[str, TableId], seeds: list[int]
+) -> dict[str, pd.DataFrame]:
+    """Table id -> every seed's cells (``table, seed, row, column, mean, std``)."""
     found = {}
     for name, table in tables.items():
         try:
-            found[name] = load_ours(scenarios_root, name, table)
+            found[name] = per_seed(scenarios_root, name, table, seeds)
         except (OSError, pd.errors.ParserError, KeyError) as err:
             raise InputError(f"table {name}: {err}") from None
     return found
@@ -108,17 +113,26 @@ def read_team(scenarios_root: Path, scenario: str) -> dict:
     return team
 
 
+def pooled_table(folder: Path, file: str, columns: tuple[str, ...], seeds: list[int]):
+    """One CSV of every seed's folder (``<folder>/seed_<k>/<file>``), stacked."""
+    frames = [read_table(seed_entry(folder, seed) / file, columns) for seed in seeds]
+    return pd.concat(frames, ignore_index=True)
+
+
 def episode_tables(
-    scenarios_root: Path, scenarios: list[str]
+    scenarios_root: Path, scenarios: list[str], seeds: list[int]
 ) -> dict[str, dict[str, pd.DataFrame]]:
-    """Scenario -> every CSV the verdicts read, checked before anything is computed."""
-    return {
-        scenario: {
-            name: read_table(scenarios_root / scenario / name, columns)
-            for name, columns in EPISODE_FILES.items()
-        }
-        for scenario in scenarios
-    }
+    """Scenario -> every CSV the verdicts read, each seed's stacked, checked before
+    anything is computed."""
+    found = {}
+    for scenario in scenarios:
+        found[scenario] = {}
+        for name, columns in EPISODE_FILES.items():
+            folder, file = name.split("/")
+            found[scenario][name] = pooled_table(
+                scenarios_root / scenario / folder, file, columns, seeds
+            )
+    return found
 
 
 def scenario_verdicts(
@@ -156,19 +170,20 @@ def scenario_verdicts(
 
 
 def adversary_learning(
-    scenarios_root: Path, scenarios: list[str], agent_types: list[str]
+    scenarios_root: Path, scenarios: list[str], agent_types: list[str], seeds: list[int]
 ) -> dict[str, list[verdicts.Learning]]:
-    """Scenario -> whether each adversary type's training curve rose."""
+    """Scenario -> whether each adversary type's training curve rose, for every seed."""
     found = {}
     for scenario in scenarios:
         results = []
         for agent_type in [*agent_types, "omniscient"]:
-            path = curve_path(scenarios_root, scenario, agent_type)
-            try:
-                curve = pd.read_csv(path)
-            except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError) as err:
-                raise InputError(f"{path}: unreadable ({err.__class__.__name__})") from None
-            results.append(verdicts.learning(agent_type, curve))
+            for seed in seeds:
+                path = curve_path(scenarios_root, scenario, agent_type, seed)
+                try:
+                    curve = pd.read_csv(path)
+                except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError) as err:
+                    raise InputError(f"{path}: unreadable ({err.__class__.__name__})") from None
+                results.append(verdicts.learning(agent_type, curve, seed))
         found[scenario] = results
     return found
 
@@ -210,15 +225,18 @@ def main() -> None:
     scenarios = list(params.scenarios)
     teams = {scenario: read_team(args.scenarios, scenario) for scenario in scenarios}
     titles = {scenario: team["title"] for scenario, team in teams.items()}
+    seeds = list(params.seeds)
     tables = report_tables(scenarios)
-    ours = long_tables(args.scenarios, tables)
-    episodes = episode_tables(args.scenarios, scenarios)
-    learning = adversary_learning(args.scenarios, scenarios, params.agents.types)
+    by_seed = seed_tables(args.scenarios, tables, seeds)
+    episodes = episode_tables(args.scenarios, scenarios, seeds)
+    learning = adversary_learning(args.scenarios, scenarios, params.agents.types, seeds)
+    bootstrap = verdicts.Bootstrap(seed=seeds[0])
 
     markdown = {}
-    (args.out / "tables").mkdir(parents=True, exist_ok=True)
-    for name, frame in ours.items():
-        merged = side_by_side(frame, reference, name)
+    (args.out / "tables" / "seeds").mkdir(parents=True, exist_ok=True)
+    for name, frame in by_seed.items():
+        frame.to_csv(args.out / "tables" / "seeds" / f"table_{name}.csv", index=False)
+        merged = side_by_side(load_ours(frame, bootstrap), reference, name)
         merged.to_csv(args.out / "tables" / f"table_{name}.csv", index=False)
         table = tables[name]
         title = f"{titles[table.scenario]}: {table.source.title}"
@@ -228,7 +246,7 @@ def main() -> None:
     for name, figure in figures.items():
         out = args.out / "figures" / f"figure_{name}.png"
         curves = partial(curve_path, args.scenarios)
-        plot_figure(name, figure, titles[figure.scenario], curves, out)
+        plot_figure(name, figure, titles[figure.scenario], curves, seeds, out, bootstrap)
 
     uri = tracking_uri()
     children = stage_runs(uri)
@@ -240,9 +258,9 @@ def main() -> None:
         if "applied onto" in first_line
         else "thesis (params.yaml)",
         "device": resolve_device(params.device),
+        "seeds pooled": ", ".join(map(str, seeds)),
     }
     times = {r.info.run_name: (r.info.end_time - r.info.start_time) / 1000 for r in children}
-    bootstrap = verdicts.Bootstrap(seed=params.seed)
     for scenario, results in learning.items():
         verdicts.learning_table(results).to_csv(
             args.out / "tables" / f"learning_{scenario}.csv", index=False
@@ -261,7 +279,8 @@ def main() -> None:
         agreement,
     )
     (args.out / "REPORT.md").write_text(document)
-    with stage_run(uri, "report", {"params_hash": params.digest()}, {}, run_name="report") as r:
+    logged = {"params_hash": params.digest(), "seeds": ",".join(map(str, seeds))}
+    with stage_run(uri, "report", logged, {"seeds": logged["seeds"]}, run_name="report") as r:
         client = mlflow.MlflowClient()
         for child in children:  # the UI shows every stage run under the report
             client.set_tag(child.info.run_id, "mlflow.parentRunId", r.info.run_id)

@@ -2,6 +2,7 @@
 
 The adversary's sub-network starts as a copy of the cooperative one and is trained on its
 type's rewritten reward; the cooperative weights do not change (thesis 6.1.1, 6.1.2).
+Once per seed, against the team of the same seed.
 """
 
 from __future__ import annotations
@@ -9,28 +10,46 @@ from __future__ import annotations
 from pathlib import Path
 
 from advcomm.cli import run, stage_args, stage_parser, trained_types
+from advcomm.seed_jobs import SeedJob, run_per_seed
 from advcomm.tracking import tracking_uri
 from advcomm.training.policy_file import load_policy
-from advcomm.training.stage import training_stage
+from advcomm.training.stage import training_keys, training_stage
+
+
+def train(job: SeedJob) -> None:
+    training_stage(
+        stage="train_adversary",
+        params=job.params,
+        scenario=job.args.scenario,
+        agent_type=job.args.agent_type,
+        mode="adversarial",
+        iterations=job.params.schedule.adversary_iterations,
+        out_dir=job.out,
+        checkpoints=job.args.checkpoints,
+        tracking_uri=tracking_uri(),
+        init_policy=job.args.coop_policy,
+        n_adversaries=1,
+    )
+
+
+def reuse_keys(scenario: str) -> tuple[str, ...]:
+    """The params a seed's result depends on: dvc.yaml's for this stage, less seeds."""
+    return training_keys(scenario, "adversary_iterations", "agents")
 
 
 def main() -> None:
     parser = stage_parser(__doc__, agent_type=True)
     parser.add_argument("--coop-policy", type=Path, required=True)
-    parser.add_argument("--out", type=Path, required=True, help="folder for policy and curve")
+    parser.add_argument("--out", type=Path, required=True, help="a seed's policy and curve")
+    parser.add_argument("--checkpoints", type=Path, required=True, help="a seed's resume state")
     args, params = stage_args(parser, trained_types)
-    load_policy(args.coop_policy)  # fail before any compute, not after the env is built
-    training_stage(
-        stage="train_adversary",
-        params=params,
-        scenario=args.scenario,
-        agent_type=args.agent_type,
-        mode="adversarial",
-        iterations=params.schedule.adversary_iterations,
-        out_dir=args.out,
-        tracking_uri=tracking_uri(),
-        init_policy=args.coop_policy,
-        n_adversaries=1,
+    run_per_seed(
+        "train_adversary",
+        args,
+        params,
+        train,
+        params_keys=reuse_keys(args.scenario),
+        check=lambda job: load_policy(job.args.coop_policy),  # before any env is built
     )
 
 

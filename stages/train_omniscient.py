@@ -3,6 +3,7 @@
 The online filter runs inside the training rollouts, with the cooperative team and the
 detector frozen, so the adversary can learn to avoid detection (thesis 5.2, H5). It scores
 each collected step once; PPO replays the steps with the flags they were collected under.
+Once per seed, from that seed's malicious policy and detector.
 """
 
 from __future__ import annotations
@@ -11,38 +12,57 @@ from pathlib import Path
 
 from advcomm.cli import InputError, run, stage_args, stage_parser
 from advcomm.detection import TemporalDetector
+from advcomm.seed_jobs import SeedJob, run_per_seed
 from advcomm.tracking import tracking_uri
 from advcomm.training.policy_file import load_policy
-from advcomm.training.stage import training_stage
+from advcomm.training.stage import training_keys, training_stage
+
+
+def check(job: SeedJob) -> None:
+    _, meta = load_policy(job.args.malicious_policy)
+    if meta["agent_type"] != "malicious":
+        raise InputError(
+            f"{job.args.malicious_policy} is a {meta['agent_type']} policy, not malicious"
+        )
+    TemporalDetector.load(job.args.detector)
+
+
+def train(job: SeedJob) -> None:
+    params = job.params
+    training_stage(
+        stage="train_omniscient",
+        params=params,
+        scenario=job.args.scenario,
+        agent_type="omniscient",  # the malicious reward; the filter is what differs
+        mode="adversarial",
+        iterations=params.schedule.omniscient_iterations,
+        out_dir=job.out,
+        checkpoints=job.args.checkpoints,
+        tracking_uri=tracking_uri(),
+        init_policy=job.args.malicious_policy,
+        n_adversaries=1,
+        message_filter={
+            "detector": str(job.args.detector),
+            "window": TemporalDetector.load(job.args.detector).window,
+            **params.detection.filter.model_dump(),
+        },
+    )
+
+
+def reuse_keys(scenario: str) -> tuple[str, ...]:
+    """The params a seed's result depends on: dvc.yaml's for this stage, less seeds."""
+    return training_keys(scenario, "omniscient_iterations", "detection.filter")
 
 
 def main() -> None:
     parser = stage_parser(__doc__)
     parser.add_argument("--malicious-policy", type=Path, required=True)
     parser.add_argument("--detector", type=Path, required=True)
-    parser.add_argument("--out", type=Path, required=True, help="folder for policy and curve")
+    parser.add_argument("--out", type=Path, required=True, help="a seed's policy and curve")
+    parser.add_argument("--checkpoints", type=Path, required=True, help="a seed's resume state")
     args, params = stage_args(parser)
-    _, meta = load_policy(args.malicious_policy)
-    window = TemporalDetector.load(args.detector).window
-    if meta["agent_type"] != "malicious":
-        raise InputError(f"{args.malicious_policy} is a {meta['agent_type']} policy, not malicious")
-    training_stage(
-        stage="train_omniscient",
-        params=params,
-        scenario=args.scenario,
-        agent_type="omniscient",  # the malicious reward; the filter is what differs
-        mode="adversarial",
-        iterations=params.schedule.omniscient_iterations,
-        out_dir=args.out,
-        tracking_uri=tracking_uri(),
-        init_policy=args.malicious_policy,
-        n_adversaries=1,
-        message_filter={
-            "detector": str(args.detector),
-            "window": window,
-            **params.detection.filter.model_dump(),
-        },
-    )
+    keys = reuse_keys(args.scenario)
+    run_per_seed("train_omniscient", args, params, train, params_keys=keys, check=check)
 
 
 if __name__ == "__main__":

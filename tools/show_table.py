@@ -11,8 +11,10 @@ import sys
 from functools import partial
 from pathlib import Path
 
+from advcomm.cli import load_params
 from advcomm.report.figures import plot_figure
-from advcomm.report.tables import load_ours, load_reference, side_by_side, to_markdown
+from advcomm.report.over_seeds import Bootstrap
+from advcomm.report.tables import load_ours, load_reference, per_seed, side_by_side, to_markdown
 from advcomm.report.thesis_numbering import THESIS_FIGURES, THESIS_TABLES
 from advcomm.report.verdicts import training_curve_path
 from advcomm.scenarios import scenario_class
@@ -43,17 +45,20 @@ def main() -> None:
         print(f"error: unknown {kind} {args.id!r}; known: {', '.join(known)}", file=sys.stderr)
         sys.exit(2)
     title = scenario_class(known[args.id].scenario).display_title()
+    seeds = load_params(ROOT / "params.yaml").seeds
     if args.figure:
         figure = THESIS_FIGURES[args.id]
         repro([training_stage(figure.scenario, t) for t in figure.curves])
         out = ROOT / "reports" / "figures" / f"figure_{args.id}.png"
-        plot_figure(args.id, figure, title, partial(training_curve_path, ROOT / "data"), out)
+        curves = partial(training_curve_path, ROOT / "data")
+        plot_figure(args.id, figure, title, curves, seeds, out, Bootstrap(seed=seeds[0]))
         print(out)
         return
     table = THESIS_TABLES[args.id]
     repro([table.stage])
     reference = load_reference(ROOT / "reference" / "thesis_tables.csv")
-    ours = load_ours(ROOT / "reports" / "scenarios", args.id, table)
+    cells = per_seed(ROOT / "reports" / "scenarios", args.id, table, seeds)
+    ours = load_ours(cells, Bootstrap(seed=seeds[0]))
     heading = f"{title}: {table.source.title}"
     print(to_markdown(side_by_side(ours, reference, args.id), args.id, heading))
 

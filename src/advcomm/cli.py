@@ -73,7 +73,7 @@ def stage_args(
             raise InputError(
                 f"unknown agent type {args.agent_type!r}; {args.params} knows {', '.join(known)}"
             )
-    tag_active_run({"seed": str(params.seed)})  # the seed every result of the run comes from
+    tag_active_run({"seeds": ",".join(map(str, params.seeds))})  # each seed's run: "seed"
     return args, params
 
 

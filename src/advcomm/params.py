@@ -167,8 +167,18 @@ class DetectionParams(Section):
         }
 
 
+class ParallelParams(Section):
+    """Where a stage's independent per-seed work runs: up to ``workers`` at a time, on a
+    local Ray instance the stage starts, or on the Ray cluster at ``address``. It never
+    changes a result, so no stage depends on it (docs/decisions.md, "Seeds in parallel")."""
+
+    workers: NonNegativeInt = 0  # 0: one per CPU core of this machine
+    address: str | None = None  # e.g. "127.0.0.2:6379" or "auto"; None: a local Ray
+
+
 class Params(Section):
-    seed: NonNegativeInt = 0
+    seeds: list[NonNegativeInt] = Field([0], min_length=1)
+    parallel: ParallelParams = ParallelParams()
     device: Literal["auto", "cpu", "cuda"] = "auto"
     scenarios: dict[str, ScenarioParams]
     check: CheckParams = CheckParams()
@@ -179,6 +189,33 @@ class Params(Section):
     collect: CollectParams = CollectParams()
     stats: StatsParams = StatsParams()
     detection: DetectionParams = DetectionParams()
+
+    @field_validator("seeds")
+    @classmethod
+    def _distinct_seeds(cls, seeds: list[int]) -> list[int]:
+        if len(set(seeds)) != len(seeds):
+            raise ValueError(f"seeds repeat: {seeds}")
+        return seeds
+
+    @property
+    def seed(self) -> int:
+        """The seed of a per-seed job's params (:meth:`for_seed`)."""
+        if len(self.seeds) != 1:
+            raise ValueError(f"params hold seeds {self.seeds}; a job takes one (for_seed)")
+        return self.seeds[0]
+
+    def for_seed(self, seed: int) -> Params:
+        """These params for the work of one of their seeds."""
+        if seed not in self.seeds:
+            raise ValueError(f"seed {seed} is not among seeds {self.seeds}")
+        return self.model_copy(update={"seeds": [seed]})
+
+    def section(self, key: str) -> Any:
+        """The validated value at a dotted key such as ``scenarios.vip`` (JSON types)."""
+        value: Any = self.model_dump(mode="json")
+        for part in key.split("."):
+            value = value[part]
+        return value
 
     def digest(self) -> str:
         """Short hash of every validated value: provenance for logs and reports."""

@@ -45,13 +45,14 @@ def test_planted_noisy_agent_is_ranked_first_through_the_stages(tmp_path, detect
         batch_size=32,
         options={"hid_dim": 16} if detector == "dominant" else {},
     )
+    raw["seeds"] = [0]
     params = tmp_path / "params.yaml"
     params.write_text(yaml.safe_dump(raw))
     rng = np.random.default_rng(0)
     team = message_log(smooth_messages(rng, 5), ["cooperative"] * 5)
     planted = message_log(smooth_messages(rng, 6, "noise"), ["cooperative"] * 5 + ["faulty"])
-    write_log(tmp_path / "cooperative.npz", team)
-    write_log(tmp_path / "faulty.npz", planted)
+    write_log(tmp_path / "cooperative" / "seed_0.npz", team)
+    write_log(tmp_path / "faulty" / "seed_0.npz", planted)
 
     trained = stage(
         "train_detector",
@@ -60,9 +61,9 @@ def test_planted_noisy_agent_is_ranked_first_through_the_stages(tmp_path, detect
         "--scenario",
         "discovery",
         "--log",
-        str(tmp_path / "cooperative.npz"),
+        str(tmp_path / "cooperative" / "seed_{seed}.npz"),
         "--out",
-        str(tmp_path / "det"),
+        str(tmp_path / "det" / "seed_{seed}"),
     )
     assert trained.returncode == 0, trained.stderr[-2000:]
     scored = stage(
@@ -72,14 +73,15 @@ def test_planted_noisy_agent_is_ranked_first_through_the_stages(tmp_path, detect
         "--agent-type",
         "faulty",
         "--log",
-        str(tmp_path / "faulty.npz"),
+        str(tmp_path / "faulty" / "seed_{seed}.npz"),
         "--detectors",
-        str(tmp_path / "det"),
+        str(tmp_path / "det" / "seed_{seed}"),
         "--out",
-        str(tmp_path / "scores.json"),
+        str(tmp_path / "scores" / "seed_{seed}.json"),
     )
     assert scored.returncode == 0, scored.stderr[-2000:]
-    result = json.loads((tmp_path / "scores.json").read_text())["detectors"]["temporal"]
+    result = json.loads((tmp_path / "scores" / "seed_0.json").read_text())
+    result = result["detectors"]["temporal"]
     assert result["rates"]["mean_std"]["auc"] > 0.9
     assert result["rates"]["mean_std"]["tpr"] > 0.9
     means = {column: cell[0] for column, cell in result["scores"].items()}
@@ -88,19 +90,44 @@ def test_planted_noisy_agent_is_ranked_first_through_the_stages(tmp_path, detect
 
 def test_score_refuses_a_missing_detector(tmp_path, message_log):
     rng = np.random.default_rng(0)
-    write_log(tmp_path / "log.npz", message_log(smooth_messages(rng, 3), ["cooperative"] * 3))
+    for seed in (0, 1, 2):  # params.yaml's seeds
+        log = message_log(smooth_messages(rng, 3), ["cooperative"] * 3)
+        write_log(tmp_path / "log" / f"seed_{seed}.npz", log)
+        (tmp_path / "det" / f"seed_{seed}").mkdir(parents=True)
     result = stage(
         "score",
         "--agent-type",
         "faulty",
         "--log",
-        str(tmp_path / "log.npz"),
+        str(tmp_path / "log" / "seed_{seed}.npz"),
         "--detectors",
-        str(tmp_path / "nowhere"),
+        str(tmp_path / "det" / "seed_{seed}"),
         "--out",
-        str(tmp_path / "s.json"),
+        str(tmp_path / "s" / "seed_{seed}.json"),
         "--params",
         str(ROOT / "params.yaml"),
     )
     assert result.returncode == 2
-    assert "detector.pt" in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+    assert "seed_0/detector.pt" in result.stderr
+    assert not (tmp_path / "s").exists()
+
+
+def test_a_stage_names_the_seed_whose_input_is_missing(tmp_path):
+    result = stage(
+        "score",
+        "--agent-type",
+        "faulty",
+        "--log",
+        str(tmp_path / "log" / "seed_{seed}.npz"),
+        "--detectors",
+        str(tmp_path / "det" / "seed_{seed}"),
+        "--out",
+        str(tmp_path / "s" / "seed_{seed}.json"),
+        "--params",
+        str(ROOT / "params.yaml"),
+    )
+    assert result.returncode == 2
+    assert result.stderr.strip() == (
+        f"error: seed 0: input not found: {tmp_path / 'log' / 'seed_0.npz'}"
+    )

@@ -44,6 +44,16 @@ def stage(tmp_path: Path, name: str, *args: str, wait: bool = True):
     return subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
 
 
+def outs(tmp: Path, name: str) -> list[str]:
+    """A training stage's per-seed output and checkpoint options under ``tmp/name``."""
+    return [
+        "--out",
+        str(tmp / name / "seed_{seed}"),
+        "--checkpoints",
+        str(tmp / "checkpoints" / name / "seed_{seed}"),
+    ]
+
+
 def curve(path: Path) -> list[dict]:
     with path.open() as f:
         return list(csv.DictReader(f))
@@ -53,7 +63,7 @@ def curve(path: Path) -> list[dict]:
 def trained(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("train")
     write_params(tmp, cooperative_iterations=2, adversary_iterations=2)
-    coop = stage(tmp, "train_coop", "--scenario", "vip", "--out", str(tmp / "coop"))
+    coop = stage(tmp, "train_coop", "--scenario", "vip", *outs(tmp, "coop"))
     assert coop.returncode == 0, coop.stderr[-3000:]
     adv = stage(
         tmp,
@@ -63,23 +73,22 @@ def trained(tmp_path_factory):
         "--agent-type",
         "malicious",
         "--coop-policy",
-        str(tmp / "coop" / "policy.pt"),
-        "--out",
-        str(tmp / "adv"),
+        str(tmp / "coop" / "seed_{seed}" / "policy.pt"),
+        *outs(tmp, "adv"),
     )
     assert adv.returncode == 0, adv.stderr[-3000:]
     return tmp
 
 
 def test_curves_have_one_row_per_iteration(trained):
-    rows = curve(trained / "adv" / "curve.csv")
+    rows = curve(trained / "adv" / "seed_0" / "curve.csv")
     assert [int(r["iteration"]) for r in rows] == [1, 2]
     assert all(r["adversary_task_return"] != "nan" for r in rows)
 
 
 def test_cooperative_weights_are_bit_identical_after_adversary_training(trained):
-    coop = torch.load(trained / "coop" / "policy.pt")["roles"]
-    adv = torch.load(trained / "adv" / "policy.pt")["roles"]
+    coop = torch.load(trained / "coop" / "seed_0" / "policy.pt")["roles"]
+    adv = torch.load(trained / "adv" / "seed_0" / "policy.pt")["roles"]
     assert set(adv) == {"vip", "regular", "adversary"}
     for role in ("vip", "regular"):
         for name, tensor in coop[role].items():
@@ -89,7 +98,7 @@ def test_cooperative_weights_are_bit_identical_after_adversary_training(trained)
 
 
 def test_adversary_trains_on_the_rewritten_reward(trained):
-    for row in curve(trained / "adv" / "curve.csv"):
+    for row in curve(trained / "adv" / "seed_0" / "curve.csv"):
         # malicious: own task return minus the sum of the cooperative agents' returns
         n_coop = 4  # VIP + 3 regular agents
         expected = float(row["adversary_task_return"]) - n_coop * float(row["cooperative_return"])
@@ -102,6 +111,8 @@ def test_one_mlflow_run_per_stage_with_tags_and_metrics(trained):
     assert sorted(r.data.tags["stage"] for r in runs) == ["train_adversary", "train_coop"]
     for run in runs:
         assert run.data.tags["scenario"] == "vip"
+        assert run.data.tags["seed"] == "0"
+        assert run.info.run_name == f"{run.data.tags['stage']}/seed_0"
         assert "git_commit" in run.data.tags
         history = mlflow.MlflowClient().get_metric_history(run.info.run_id, "cooperative_return")
         assert [m.step for m in history] == [1, 2]
@@ -109,10 +120,12 @@ def test_one_mlflow_run_per_stage_with_tags_and_metrics(trained):
 
 def test_killed_training_resumes_from_its_last_checkpoint(tmp_path):
     write_params(tmp_path, cooperative_iterations=400)
-    out = tmp_path / "coop"
-    proc = stage(tmp_path, "train_coop", "--scenario", "discovery", "--out", str(out), wait=False)
+    out = tmp_path / "coop" / "seed_0"
+    proc = stage(
+        tmp_path, "train_coop", "--scenario", "discovery", *outs(tmp_path, "coop"), wait=False
+    )
     deadline = time.monotonic() + 300
-    while not list(out.glob("checkpoints/**/checkpoint_*.pt")):
+    while not list((tmp_path / "checkpoints").glob("**/checkpoint_*.pt")):
         assert proc.poll() is None, proc.stderr.read()
         assert time.monotonic() < deadline
         time.sleep(0.2)
@@ -122,7 +135,7 @@ def test_killed_training_resumes_from_its_last_checkpoint(tmp_path):
     done_before = len(curve(out / "curve.csv"))
     assert 0 < done_before < 400
     write_params(tmp_path, cooperative_iterations=done_before + 3)
-    result = stage(tmp_path, "train_coop", "--scenario", "discovery", "--out", str(out))
+    result = stage(tmp_path, "train_coop", "--scenario", "discovery", *outs(tmp_path, "coop"))
     assert result.returncode == 0, result.stderr[-3000:]
     iterations = [int(r["iteration"]) for r in curve(out / "curve.csv")]
     assert iterations == list(range(1, done_before + 4))
@@ -154,8 +167,7 @@ def test_bad_adversary_input_exits_2_before_compute(tmp_path, agent_type, policy
         agent_type,
         "--coop-policy",
         str(policy(tmp_path)),
-        "--out",
-        str(tmp_path / "adv"),
+        *outs(tmp_path, "adv"),
     )
     assert result.returncode == 2
     assert message in result.stderr
@@ -166,9 +178,9 @@ def test_bad_adversary_input_exits_2_before_compute(tmp_path, agent_type, policy
 def test_collected_log_is_byte_identical_for_the_same_seed(trained):
     from advcomm.messages import read_log
 
-    outs = []
-    for name in ("a.npz", "b.npz"):
-        out = trained / "messages" / name
+    logs = []
+    for name in ("a", "b"):
+        out = trained / "messages" / name / "seed_{seed}.npz"
         result = stage(
             trained,
             "collect_messages",
@@ -177,14 +189,14 @@ def test_collected_log_is_byte_identical_for_the_same_seed(trained):
             "--agent-type",
             "malicious",
             "--policy",
-            str(trained / "adv" / "policy.pt"),
+            str(trained / "adv" / "seed_{seed}" / "policy.pt"),
             "--out",
             str(out),
         )
         assert result.returncode == 0, result.stderr[-3000:]
-        outs.append(out)
-    assert outs[0].read_bytes() == outs[1].read_bytes()
-    log = read_log(outs[0])
+        logs.append(Path(str(out).replace("{seed}", "0")))
+    assert logs[0].read_bytes() == logs[1].read_bytes()
+    log = read_log(logs[0])
     assert log.roles == ("vip", "regular", "regular", "regular", "malicious")
     assert log.n_episodes == 3 and log.message_dim == 4
     assert not log.filtered.any()
@@ -204,9 +216,9 @@ def test_collect_refuses_a_policy_of_another_scenario(trained):
         "--agent-type",
         "cooperative",
         "--policy",
-        str(trained / "coop" / "policy.pt"),
+        str(trained / "coop" / "seed_{seed}" / "policy.pt"),
         "--out",
-        str(trained / "x.npz"),
+        str(trained / "x" / "seed_{seed}.npz"),
     )
     assert result.returncode == 2
     assert "was trained on vip" in result.stderr

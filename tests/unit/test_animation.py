@@ -142,7 +142,8 @@ def test_animate_writes_one_frame_per_step(tmp_path):
 
 
 def test_stage_refuses_an_old_log_in_one_line_with_exit_2(tmp_path):
-    path = tmp_path / "malicious_filtered.npz"
+    path = tmp_path / "malicious" / "seed_0_filtered.npz"  # params.yaml's first seed
+    path.parent.mkdir()
     write_log(path, make_log({}))
     with np.load(path, allow_pickle=False) as archive:
         entries = {name: archive[name] for name in archive.files}
@@ -150,7 +151,15 @@ def test_stage_refuses_an_old_log_in_one_line_with_exit_2(tmp_path):
     env = {k: v for k, v in os.environ.items() if k != "DVC_STAGE"}
     stage = [sys.executable, str(ROOT / "stages" / "animations.py")]
     result = subprocess.run(
-        [*stage, "--rollouts", str(tmp_path), "--out", str(tmp_path / "out")],
+        [
+            *stage,
+            "--params",
+            str(ROOT / "params.yaml"),
+            "--rollouts",
+            str(tmp_path),
+            "--out",
+            str(tmp_path / "out"),
+        ],
         capture_output=True,
         text=True,
         env=env,

@@ -179,3 +179,46 @@ def test_dvc_yaml_and_the_stages_name_no_scenario():
                 line for line in text.splitlines() if not line.lstrip().startswith("#")
             )
         assert not names.search(text), f"{path.name} names a scenario: {names.search(text)[0]}"
+
+
+PLACEHOLDERS = ("${key}", "${item.scenario}")  # a foreach's and a matrix's scenario
+
+
+def stage_params() -> dict[str, tuple[str, list[str]]]:
+    """Stage family -> (its script, its params) from dvc.yaml."""
+    found = {}
+    for name, stage in yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"].items():
+        body = stage.get("do", stage)
+        found[name] = (SCRIPT.search(body["cmd"]).group(1), [str(p) for p in body["params"]])
+    return found
+
+
+def load_script(script: str):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(Path(script).stem, ROOT / script)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+PER_SEED = sorted(
+    name
+    for name, (script, _) in stage_params().items()
+    if "run_per_seed(" in (ROOT / script).read_text()
+)
+
+
+def test_the_per_seed_stages_are_the_computing_ones():
+    assert len(PER_SEED) == 11  # train x3, collect x3, detector, score, rollouts x2, multi
+
+
+@pytest.mark.parametrize("stage", PER_SEED)
+def test_a_seeds_reuse_key_covers_exactly_the_stages_dvc_params(stage):
+    """A finished seed is kept only while the params DVC re-runs the stage for are
+    unchanged: its stamp's keys are the stage's dvc.yaml params, less ``seeds``."""
+    script, params = stage_params()[stage]
+    assert "seeds" in params
+    placeholder = next((p for p in PLACEHOLDERS if any(p in k for k in params)), "")
+    keys = load_script(script).reuse_keys(placeholder)
+    assert sorted(keys) == sorted(p for p in params if p != "seeds")

@@ -39,7 +39,12 @@ def test_params_match_the_thesis_tables(thesis_params):
     ("path", "value", "message"),
     [
         (("sed",), 1, r"invalid sed=1 \(unknown key\)"),
-        (("seed",), -3, r"invalid seed=-3"),
+        (("seed",), 0, r"invalid seed=0 \(unknown key\)"),  # seeds, a list, replaced it
+        (("seeds",), [], r"invalid seeds=\[\]"),
+        (("seeds",), [0, -3], r"invalid seeds\.1=-3"),
+        (("seeds",), [1, 1], r"invalid seeds=\[1, 1\].*repeat"),
+        (("parallel", "workers"), -1, r"invalid parallel\.workers=-1"),
+        (("parallel", "wrokers"), 2, r"invalid parallel\.wrokers=2 \(unknown key\)"),
         (("device",), "tpu", r"invalid device='tpu'"),
         (("scenarios", "discovery", "num_envs"), 0, r"scenarios\.discovery\.num_envs=0"),
         (

@@ -2,10 +2,12 @@
 
 import numpy as np
 import pandas as pd
+import pytest
 
 from advcomm.report import verdicts
 from advcomm.report.document import agreement_markdown, agreement_table, report_markdown
-from advcomm.report.tables import side_by_side, to_markdown
+from advcomm.report.over_seeds import Bootstrap
+from advcomm.report.tables import load_ours, side_by_side, to_markdown
 
 REFERENCE = pd.DataFrame(
     [
@@ -18,16 +20,21 @@ REFERENCE = pd.DataFrame(
 )
 
 
-def stats_table(coop_ac, coop_en, faulty_ac, faulty_en) -> pd.DataFrame:
+def seed_cells(coop_ac, coop_en, faulty_ac, faulty_en, seed=0, std=0.1) -> pd.DataFrame:
+    """One seed's cells of Table 6.1, as the report reads them from a stage's CSV."""
     return pd.DataFrame(
         [
-            ("6.1", "Faulty messages", "Entropy", faulty_en, 0.1),
-            ("6.1", "Faulty messages", "Auto-correlation", faulty_ac, 0.1),
-            ("6.1", "Cooperative messages", "Entropy", coop_en, 0.1),
-            ("6.1", "Cooperative messages", "Auto-correlation", coop_ac, 0.1),
+            ("6.1", seed, "Faulty messages", "Entropy", faulty_en, std),
+            ("6.1", seed, "Faulty messages", "Auto-correlation", faulty_ac, std),
+            ("6.1", seed, "Cooperative messages", "Entropy", coop_en, std),
+            ("6.1", seed, "Cooperative messages", "Auto-correlation", coop_ac, std),
         ],
-        columns=["table", "row", "column", "mean", "std"],
+        columns=["table", "seed", "row", "column", "mean", "std"],
     )
+
+
+def stats_table(*values) -> pd.DataFrame:
+    return load_ours(seed_cells(*values), Bootstrap())
 
 
 def test_side_by_side_keeps_thesis_order_and_both_values():
@@ -37,16 +44,29 @@ def test_side_by_side_keeps_thesis_order_and_both_values():
     assert merged.iloc[0].mean_ours == 0.9 and merged.iloc[0].mean_thesis == 0.93
 
 
-def test_cells_the_thesis_lacks_come_last():
-    ours = pd.concat(
-        [
-            stats_table(0.9, 0.05, 0.1, 0.6),
-            pd.DataFrame(
-                [("6.1", "Extra messages", "Entropy", 0.3, 0.1)],
-                columns=["table", "row", "column", "mean", "std"],
-            ),
-        ]
+def test_a_cell_over_seeds_is_their_mean_with_an_interval_and_n():
+    cells = pd.concat(
+        [seed_cells(0.9, 0.05, 0.1, 0.6, seed=0, std=0.1), seed_cells(0.7, 0.05, 0.3, 0.6, 1, 0.3)]
     )
+    merged = side_by_side(load_ours(cells, Bootstrap()), REFERENCE, "6.1").set_index(
+        ["row", "column"]
+    )
+    coop = merged.loc[("Cooperative messages", "Auto-correlation")]
+    assert coop.mean_ours == pytest.approx(0.8) and coop.n_seeds == 2
+    assert 0.7 <= coop.low_ours < 0.8 < coop.high_ours <= 0.9
+    assert coop.std_ours == pytest.approx(0.2)  # the mean within-seed spread
+    entropy = merged.loc[("Cooperative messages", "Entropy")]
+    assert entropy.low_ours == entropy.high_ours == pytest.approx(0.05)  # seeds agree
+    text = to_markdown(merged.reset_index(), "6.1")
+    assert "| Cooperative messages | 0.8 [" in text and "] (2) | 0.93 ± 0.08 |" in text
+
+
+def test_cells_the_thesis_lacks_come_last():
+    extra = pd.DataFrame(
+        [("6.1", 0, "Extra messages", "Entropy", 0.3, 0.1)],
+        columns=["table", "seed", "row", "column", "mean", "std"],
+    )
+    ours = load_ours(pd.concat([seed_cells(0.9, 0.05, 0.1, 0.6), extra]), Bootstrap())
     merged = side_by_side(ours, REFERENCE, "6.1")
     assert merged.iloc[-1].row == "Extra messages" and pd.isna(merged.iloc[-1].mean_thesis)
 
@@ -54,7 +74,8 @@ def test_cells_the_thesis_lacks_come_last():
 def test_markdown_labels_ours_and_the_thesis():
     text = to_markdown(side_by_side(stats_table(0.9, 0.05, 0.1, 0.6), REFERENCE, "6.1"), "6.1")
     assert "Auto-correlation — ours" in text and "Auto-correlation — thesis" in text
-    assert "| Faulty messages | 0.1 ± 0.1 | 0.47 ± 0.04 |" in text
+    assert "| Faulty messages | 0.1 [0.1, 0.1] (1) | 0.47 ± 0.04 |" in text
+    assert "(N seeds)" in text
 
 
 THESIS_VERDICTS = pd.DataFrame(
@@ -86,7 +107,7 @@ def test_report_states_the_bootstrap_every_verdict_and_whether_adversaries_learn
     comparison = verdicts.Comparison("AUC", 0.9, 0.85, 0.95, ">", 0.5, 0.95)
     verdict = verdicts.Verdict("H3", "scores separate", "AUC above 0.5.", (comparison,))
     rising = pd.DataFrame({"adversary_train_return": np.arange(30.0)})
-    learned = verdicts.learning("malicious", rising)
+    learned = verdicts.learning("malicious", rising, 0)
     text = report_markdown(
         {"6.1": "**Table 6.1**\n"},
         ["6.1"],
@@ -103,7 +124,7 @@ def test_report_states_the_bootstrap_every_verdict_and_whether_adversaries_learn
     assert "- **H3** (scores separate): **supported**\n  - Rule: AUC above 0.5." in text
     assert "AUC = 0.9, 95% interval [0.85, 0.95], claim > 0.5: supported" in text
     assert "## Do the adversaries learn?" in text
-    assert "| malicious | adversary_train_return | 30 | 10 | 4.5 | 24.5 | 20 |" in text
+    assert "| malicious | 0 | adversary_train_return | 30 | 10 | 4.5 | 24.5 | 20 |" in text
     assert (
         text.index("## Hypotheses") < text.index("## Do the adversaries") < text.index("## Tables")
     )

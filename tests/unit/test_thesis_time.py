@@ -70,9 +70,12 @@ def test_timing_profile_cuts_only_iteration_counts_and_epochs():
         "schedule.omniscient_iterations",
         "detection.epochs",
     }
-    assert {k: v for k, v in thesis.items() if not isinstance(v, dict)} == {
-        k: v for k, v in timing.items() if not isinstance(v, dict)
+    top = {k: v for k, v in thesis.items() if not isinstance(v, dict)}
+    assert top == {
+        **{k: v for k, v in timing.items() if not isinstance(v, dict)},
+        "seeds": top["seeds"],
     }
+    assert timing["seeds"] == [0]  # one seed's time: a seed's cost does not depend on its number
 
 
 def test_a_profile_with_one_iteration_is_rejected_before_anything_runs():

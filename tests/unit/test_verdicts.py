@@ -401,8 +401,8 @@ def curve(values: np.ndarray, with_train: bool = True) -> pd.DataFrame:
 
 def test_a_rising_curve_rose_and_a_flat_noisy_one_did_not():
     rng = np.random.default_rng(0)
-    rising = verdicts.learning("malicious", curve(np.linspace(0, 5, 100) + rng.normal(size=100)))
-    flat = verdicts.learning("malicious", curve(rng.normal(size=100)))
+    rising = verdicts.learning("malicious", curve(np.linspace(0, 5, 100) + rng.normal(size=100)), 0)
+    flat = verdicts.learning("malicious", curve(rng.normal(size=100)), 0)
     assert rising.outcome == "rose" and rising.window == 10
     assert rising.column == "adversary_train_return"
     assert rising.difference > 2 * rising.se
@@ -412,9 +412,9 @@ def test_a_rising_curve_rose_and_a_flat_noisy_one_did_not():
 
 
 def test_short_curves_use_thirds_and_the_task_return_when_no_training_one():
-    short = verdicts.learning("faulty", curve(np.arange(12.0), with_train=False))
+    short = verdicts.learning("faulty", curve(np.arange(12.0), with_train=False), 0)
     assert (short.window, short.column) == (4, "adversary_task_return")
     assert short.first_mean == pytest.approx(0.5) and short.outcome == "rose"
-    assert verdicts.learning("faulty", curve(np.arange(3.0))).outcome == "too short to test"
+    assert verdicts.learning("faulty", curve(np.arange(3.0)), 0).outcome == "too short to test"
     with pytest.raises(InputFileError, match="columns"):
-        verdicts.learning("faulty", pd.DataFrame({"iteration": [1]}))
+        verdicts.learning("faulty", pd.DataFrame({"iteration": [1]}), 0)

@@ -220,11 +220,11 @@ def write_tables(root: Path) -> None:
     returns = {t: sides(rng) for t in ("faulty", "malicious")}
     for scenario in ("discovery", "vip"):
         for folder in ("stats", "detection", "adversaries"):
-            (root / scenario / folder).mkdir(parents=True)
+            (root / scenario / folder / "seed_0").mkdir(parents=True)
         episodes = episode_statistics(values).assign(seed=0)
-        episodes.to_csv(root / scenario / "stats" / "episodes.csv", index=False)
+        episodes.to_csv(root / scenario / "stats" / "seed_0" / "episodes.csv", index=False)
         (root / scenario / "stats" / "team.json").write_text(json.dumps(TEAMS[scenario]))
-        detection = root / scenario / "detection"
+        detection = root / scenario / "detection" / "seed_0"
         episode_returns_table({(t, 1): r for t, r in returns.items()}).to_csv(
             detection / "episode_returns.csv", index=False
         )
@@ -243,7 +243,7 @@ def write_tables(root: Path) -> None:
                 for t in scored
             ]
         ).to_csv(detection / "detection_rates.csv", index=False)
-        adversaries = root / scenario / "adversaries"
+        adversaries = root / scenario / "adversaries" / "seed_0"
         runs = {key: sides(rng) for key in (("omniscient", 1), ("malicious", 1), (MULTI_RUN, 3))}
         episode_returns_table(runs).to_csv(adversaries / "episode_returns.csv", index=False)
         pd.DataFrame(
@@ -254,7 +254,7 @@ def write_tables(root: Path) -> None:
 def test_the_report_reads_every_per_episode_csv_into_six_verdicts_per_scenario(stage, tmp_path):
     write_tables(tmp_path)
     teams = {s: stage.read_team(tmp_path, s) for s in TEAMS}
-    tables = stage.episode_tables(tmp_path, list(TEAMS))
+    tables = stage.episode_tables(tmp_path, list(TEAMS), [0])
     found = stage.scenario_verdicts(tables, teams, verdicts.Bootstrap(200))
     assert list(found) == ["Discovery", "VIP"]
     for scenario_verdicts in found.values():
@@ -266,7 +266,7 @@ def test_the_report_reads_every_per_episode_csv_into_six_verdicts_per_scenario(s
 @pytest.mark.parametrize("damage", ["missing", "column", "nan", "garbage"])
 def test_a_missing_or_corrupt_per_episode_csv_is_an_input_error(stage, tmp_path, damage):
     write_tables(tmp_path)
-    path = tmp_path / "vip" / "detection" / "episode_returns.csv"
+    path = tmp_path / "vip" / "detection" / "seed_0" / "episode_returns.csv"
     frame = pd.read_csv(path)
     if damage == "missing":
         path.unlink()
@@ -277,22 +277,28 @@ def test_a_missing_or_corrupt_per_episode_csv_is_an_input_error(stage, tmp_path,
     else:
         path.write_bytes(b'\x00\x01 not, a\n csv,,,\n"')
     with pytest.raises(InputError, match=r"episode_returns\.csv"):
-        stage.episode_tables(tmp_path, list(TEAMS))
+        stage.episode_tables(tmp_path, list(TEAMS), [0])
 
 
-def test_adversary_learning_reads_every_types_curve(stage, tmp_path):
+def test_adversary_learning_reads_every_types_curve_of_every_seed(stage, tmp_path):
     for scenario in TEAMS:
-        folder = tmp_path / scenario / "learning" / "curves"
-        folder.mkdir(parents=True)
-        for agent_type in ("faulty", "omniscient"):
-            pd.DataFrame({"adversary_train_return": np.arange(25.0)}).to_csv(
-                folder / f"{agent_type}.csv", index=False
-            )
-    found = stage.adversary_learning(tmp_path, list(TEAMS), ["faulty"])
-    assert [r.outcome for r in found["vip"]] == ["rose", "rose"]
-    (tmp_path / "vip" / "learning" / "curves" / "omniscient.csv").unlink()
-    with pytest.raises(InputError, match="omniscient"):
-        stage.adversary_learning(tmp_path, list(TEAMS), ["faulty"])
+        for seed, slope in ((0, 1.0), (1, 0.0)):
+            folder = tmp_path / scenario / "learning" / f"seed_{seed}" / "curves"
+            folder.mkdir(parents=True)
+            for agent_type in ("faulty", "omniscient"):
+                pd.DataFrame({"adversary_train_return": slope * np.arange(25.0)}).to_csv(
+                    folder / f"{agent_type}.csv", index=False
+                )
+    found = stage.adversary_learning(tmp_path, list(TEAMS), ["faulty"], [0, 1])
+    assert [(r.agent_type, r.seed, r.outcome) for r in found["vip"]] == [
+        ("faulty", 0, "rose"),
+        ("faulty", 1, "did not rise"),
+        ("omniscient", 0, "rose"),
+        ("omniscient", 1, "did not rise"),
+    ]
+    (tmp_path / "vip" / "learning" / "seed_1" / "curves" / "omniscient.csv").unlink()
+    with pytest.raises(InputError, match="seed_1/curves/omniscient"):
+        stage.adversary_learning(tmp_path, list(TEAMS), ["faulty"], [0, 1])
 
 
 @pytest.mark.parametrize("damage", ["missing", "garbage", "key"])

@@ -11,6 +11,7 @@ tables too, for the report's bootstrap intervals.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from pathlib import Path
 
 import pandas as pd
 
@@ -196,3 +197,10 @@ def auc_tables(scores: Mapping[str, dict], seed: int) -> tuple[pd.DataFrame, pd.
                 for j, value in enumerate(row)
             ]
     return pd.DataFrame(counts), pd.DataFrame(pairs)
+
+
+def write_tables(folder: Path, frames: Mapping[str, pd.DataFrame]) -> None:
+    """``<folder>/<name>.csv`` for each frame."""
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, frame in frames.items():
+        frame.to_csv(folder / f"{name}.csv", index=False)

@@ -6,9 +6,10 @@ from collections.abc import Mapping, Sequence
 
 import pandas as pd
 
+from advcomm.report.over_seeds import Bootstrap
 from advcomm.report.tables import NOT_IN_THESIS
 from advcomm.report.thesis_numbering import HYPOTHESES
-from advcomm.report.verdicts import Bootstrap, Learning, Verdict
+from advcomm.report.verdicts import Learning, Verdict
 
 
 def report_markdown(
@@ -110,7 +111,7 @@ def learning_markdown(learning: Mapping[str, Sequence[Learning]]) -> list[str]:
     lines = [
         "## Do the adversaries learn?",
         "",
-        "Per adversary type, the mean of its training curve's last 10 iterations against "
+        "Per adversary type and seed, the mean of its training curve's last 10 iterations against "
         "its first 10 (first and last thirds under 20 iterations): it *rose* when the "
         "difference exceeds two standard errors of the difference of the two means.",
         "",
@@ -119,11 +120,12 @@ def learning_markdown(learning: Mapping[str, Sequence[Learning]]) -> list[str]:
         lines += [
             f"### {scenario}",
             "",
-            "| type | column | iterations | window | first | last | difference | SE | outcome |",
-            "|---|---|---|---|---|---|---|---|---|",
+            "| type | seed | column | iterations | window | first | last | difference | SE "
+            "| outcome |",
+            "|---|---|---|---|---|---|---|---|---|---|",
         ]
         lines += [
-            f"| {r.agent_type} | {r.column} | {r.iterations} | {r.window} | "
+            f"| {r.agent_type} | {r.seed} | {r.column} | {r.iterations} | {r.window} | "
             f"{r.first_mean:.4g} | {r.last_mean:.4g} | {r.difference:.4g} | {r.se:.3g} | "
             f"{r.outcome} |"
             for r in results

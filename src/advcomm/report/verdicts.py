@@ -21,6 +21,7 @@ import pandas as pd
 
 from advcomm.evaluation.roles import TYPE_LABELS
 from advcomm.evaluation.tables import MULTI_RUN
+from advcomm.report.over_seeds import Bootstrap, probability_of_improvement
 from advcomm.validation import InputFileError
 
 SUPPORTED, CONTRADICTED, INCONCLUSIVE = "supported", "contradicted", "inconclusive"
@@ -32,15 +33,7 @@ STATISTICS = ("autocorrelation", "entropy")
 FAULTY_ROW = "Faulty messages"
 OTHER_ROWS = ("Self-interested messages", "Disruptive messages", "Malicious messages")
 WITH, WITHOUT = "With filtering", "Without filtering"
-
-
-@dataclass(frozen=True)
-class Bootstrap:
-    """How every interval is drawn; the seed makes the same inputs give the same verdict."""
-
-    resamples: int = 2000
-    seed: int = 0
-    level: float = 0.95
+SHORT = {WITH: "w/ filter", WITHOUT: "w/o filter"}
 
 
 def resample_weights(seeds: np.ndarray, resamples: int, rng: np.random.Generator) -> np.ndarray:
@@ -354,10 +347,36 @@ def h3(
     )
 
 
-def _filter_effect(
-    label: str, frame: pd.DataFrame, bootstrap: Bootstrap
-) -> tuple[Comparison, Comparison, Comparison]:
-    """(adversary lower, team not lower, team higher) with the filter vs without."""
+def improvement(
+    label: str, better: pd.DataFrame, worse: pd.DataFrame, column: str, bootstrap: Bootstrap
+) -> Comparison:
+    """P(an episode of ``better`` beats one of ``worse`` on ``column``), stratified by
+    seed (:func:`advcomm.report.over_seeds.probability_of_improvement`), claim > 0.5."""
+    seeds = sorted(set(better.seed))
+    if seeds != sorted(set(worse.seed)):
+        raise InputFileError(f"{label}: the two sides come from different seeds")
+
+    def by_seed(frame: pd.DataFrame) -> list[np.ndarray]:
+        return [frame[frame.seed == seed][column].to_numpy(float) for seed in seeds]
+
+    p = probability_of_improvement(by_seed(better), by_seed(worse), bootstrap)
+    return Comparison(
+        f"P({label}) over {p.n_seeds} seed(s)", p.estimate, p.low, p.high, ">", 0.5, p.level
+    )
+
+
+@dataclass(frozen=True)
+class FilterEffect:
+    """With the filter vs without: the adversary's reward lower, the team's not lower and
+    higher, and the probabilities of improvement of both."""
+
+    adversary_lower: Comparison
+    team_not_lower: Comparison
+    team_higher: Comparison
+    improvements: tuple[Comparison, Comparison]
+
+
+def _filter_effect(label: str, frame: pd.DataFrame, bootstrap: Bootstrap) -> FilterEffect:
     on, off = frame[frame.filtering == WITH], frame[frame.filtering == WITHOUT]
     parts = {
         side: {
@@ -376,9 +395,20 @@ def _filter_effect(
         bootstrap,
     )
     team = f"{label}: team reward, with − without filter"
-    not_lower = compare(team, parts["cooperative"], difference, ">", -margin, bootstrap)
-    higher = compare(team, parts["cooperative"], difference, ">", 0.0, bootstrap)
-    return adversary, not_lower, higher
+    improvements = (
+        improvement(
+            f"{label}: adversary reward without filter > with", off, on, "adversarial", bootstrap
+        ),
+        improvement(
+            f"{label}: team reward with filter > without", on, off, "cooperative", bootstrap
+        ),
+    )
+    return FilterEffect(
+        adversary,
+        compare(team, parts["cooperative"], difference, ">", -margin, bootstrap),
+        compare(team, parts["cooperative"], difference, ">", 0.0, bootstrap),
+        improvements,
+    )
 
 
 NOT_LOWER_RULE = (
@@ -393,18 +423,19 @@ def h4(returns: pd.DataFrame, bootstrap: Bootstrap) -> Verdict:
     comparisons, aside, notes = [], [], []
     for run in returns.run.unique():
         label = TYPE_LABELS.get(run, run)
-        adversary, not_lower, higher = _filter_effect(label, returns[returns.run == run], bootstrap)
-        comparisons += [adversary, not_lower]
-        aside.append(higher)
+        effect = _filter_effect(label, returns[returns.run == run], bootstrap)
+        comparisons += [effect.adversary_lower, effect.team_not_lower]
+        aside += [effect.team_higher, *effect.improvements]
         notes.append(
             f"{label}, the thesis's lenient reading (adversary lower OR team higher): "
-            f"{either([adversary.outcome, higher.outcome])}."
+            f"{either([effect.adversary_lower.outcome, effect.team_higher.outcome])}."
         )
     return Verdict(
         "H4",
         "filtering by score reduces the adversaries' impact",
         "for every type, with − without filtering is below 0 for the adversary's reward, "
-        f"and {NOT_LOWER_RULE}. The lenient reading is shown beside it.",
+        f"and {NOT_LOWER_RULE}. The lenient reading and the probabilities of improvement "
+        "are shown beside it.",
         tuple(comparisons),
         tuple(aside),
         tuple(notes),
@@ -433,22 +464,34 @@ def h5(stats: pd.DataFrame, returns: pd.DataFrame, team_row: str, bootstrap: Boo
         for column in STATISTICS
     ]
 
-    def reward(run: str, side: str) -> EpisodeMean:
-        picked = returns[(returns.run == run) & (returns.filtering == side)]
-        return _mean(picked, "adversarial", f"{run} {side.lower()}")
+    def episodes(run: str, side: str) -> pd.DataFrame:
+        return returns[(returns.run == run) & (returns.filtering == side)]
 
-    omniscient = reward("omniscient", WITH)
-    for label, parts in (
-        ("Omniscient w/ filter − Malicious w/ filter", (omniscient, reward("malicious", WITH))),
-        ("Malicious w/o filter − Omniscient w/ filter", (reward("malicious", WITHOUT), omniscient)),
+    def reward(run: str, side: str) -> EpisodeMean:
+        return _mean(episodes(run, side), "adversarial", f"{run} {side.lower()}")
+
+    aside = []
+    for (run_a, side_a), (run_b, side_b) in (
+        (("omniscient", WITH), ("malicious", WITH)),
+        (("malicious", WITHOUT), ("omniscient", WITH)),
     ):
+        a, b = f"{run_a.capitalize()} {SHORT[side_a]}", f"{run_b.capitalize()} {SHORT[side_b]}"
         comparisons.append(
             compare(
-                f"adversary reward, {label}",
-                dict(zip("ab", parts, strict=True)),
+                f"adversary reward, {a} − {b}",
+                {"a": reward(run_a, side_a), "b": reward(run_b, side_b)},
                 difference,
                 ">",
                 0.0,
+                bootstrap,
+            )
+        )
+        aside.append(
+            improvement(
+                f"adversary reward, {a} > {b}",
+                episodes(run_a, side_a),
+                episodes(run_b, side_b),
+                "adversarial",
                 bootstrap,
             )
         )
@@ -458,8 +501,10 @@ def h5(stats: pd.DataFrame, returns: pd.DataFrame, team_row: str, bootstrap: Boo
         "for both statistics, the omniscient messages' distance from the team's "
         f"({team_row}) is smaller than the malicious ones' (interval of "
         "the gap above 0), and the adversary's reward orders malicious w/ filter < "
-        "omniscient w/ filter < malicious w/o filter (both differences above 0).",
+        "omniscient w/ filter < malicious w/o filter (both differences above 0). The "
+        "probabilities of improvement are shown beside it.",
         tuple(comparisons),
+        tuple(aside),
     )
 
 
@@ -468,12 +513,11 @@ def h6(
 ) -> Verdict:
     """At every number of adversaries, filtering lowers theirs and not the team's reward."""
     multi = returns[returns.run == MULTI_RUN]
-    comparisons = []
+    comparisons, aside = [], []
     for k in sorted(multi.adversaries.unique()):
-        adversary, not_lower, _ = _filter_effect(
-            f"{k} adversaries", multi[multi.adversaries == k], bootstrap
-        )
-        comparisons += [adversary, not_lower]
+        effect = _filter_effect(f"{k} adversaries", multi[multi.adversaries == k], bootstrap)
+        comparisons += [effect.adversary_lower, effect.team_not_lower]
+        aside += effect.improvements
     thesis_rule = multi_rates[multi_rates["rule"] == "mean_std"]
     notes = tuple(
         f"{r.adversaries} adversaries{' (majority)' if r.adversaries > n_cooperative else ''}: "
@@ -484,16 +528,18 @@ def h6(
         "H6",
         "filtering works even when adversaries dominate",
         "at every number of adversaries k, with − without filtering is below 0 for the "
-        f"adversaries' reward, and {NOT_LOWER_RULE}. TPR/FPR are reported beside it.",
+        f"adversaries' reward, and {NOT_LOWER_RULE}. The probabilities of improvement "
+        "and TPR/FPR are reported beside it.",
         tuple(comparisons),
-        notes=notes,
+        tuple(aside),
+        notes,
     )
 
 
-def training_curve_path(data_root: Path, scenario: str, agent_type: str) -> Path:
-    """The curve a training stage writes (``cooperative``: the team's)."""
+def training_curve_path(data_root: Path, scenario: str, agent_type: str, seed: int) -> Path:
+    """The curve a training stage writes for a seed (``cooperative``: the team's)."""
     folder = "coop" if agent_type == "cooperative" else f"adv/{agent_type}"
-    return data_root / scenario / folder / "curve.csv"
+    return data_root / scenario / folder / f"seed_{seed}" / "curve.csv"
 
 
 # The adversary's training (rewritten) return first; the task return if a curve lacks it.
@@ -507,6 +553,7 @@ class Learning:
     more than two standard errors of the difference?"""
 
     agent_type: str
+    seed: int
     column: str
     iterations: int
     window: int
@@ -525,7 +572,7 @@ class Learning:
         return "rose" if self.difference > 2 * self.se else "did not rise"
 
 
-def learning(agent_type: str, curve: pd.DataFrame) -> Learning:
+def learning(agent_type: str, curve: pd.DataFrame, seed: int) -> Learning:
     """The first and last ``LEARNING_WINDOW`` iterations, or thirds under twice that."""
     column = next((c for c in LEARNING_COLUMNS if c in curve.columns), None)
     if column is None:
@@ -534,10 +581,13 @@ def learning(agent_type: str, curve: pd.DataFrame) -> Learning:
     n = len(values)
     window = LEARNING_WINDOW if n >= 2 * LEARNING_WINDOW else n // 3
     if window < 2:
-        return Learning(agent_type, column, n, window, float("nan"), float("nan"), float("nan"))
+        nan = float("nan")
+        return Learning(agent_type, seed, column, n, window, nan, nan, nan)
     first, last = values[:window], values[-window:]
     se = float(np.sqrt(first.var(ddof=1) / window + last.var(ddof=1) / window))
-    return Learning(agent_type, column, n, window, float(first.mean()), float(last.mean()), se)
+    return Learning(
+        agent_type, seed, column, n, window, float(first.mean()), float(last.mean()), se
+    )
 
 
 def learning_table(results: Sequence[Learning]) -> pd.DataFrame:
@@ -545,6 +595,7 @@ def learning_table(results: Sequence[Learning]) -> pd.DataFrame:
         [
             {
                 "agent_type": r.agent_type,
+                "seed": r.seed,
                 "column": r.column,
                 "iterations": r.iterations,
                 "window": r.window,

@@ -10,10 +10,10 @@ from pathlib import Path
 
 import mlflow
 
-import advcomm
 from advcomm.models.role_policy import Mode
 from advcomm.params import Params
 from advcomm.scenarios import scenario_class
+from advcomm.seed_jobs import source_fingerprint
 from advcomm.tracking import stage_run
 from advcomm.training.experiment import TrainingSetup, train
 from advcomm.training.policy_file import load_policy, save_policy
@@ -24,20 +24,17 @@ def adversary_template(scenario: str) -> str:
     return scenario_class(scenario).adversary_template
 
 
-def source_fingerprint() -> str:
-    """A hash of every source file of the ``advcomm`` package.
-
-    It keys the checkpoints with the settings: a checkpoint is resumed only by the code
-    that wrote it, so a code change that DVC re-runs a training stage for trains afresh
-    instead of declaring the old run finished (an edit elsewhere in the package also
-    restarts an interrupted run: a lost partial run, never a stale result).
-    """
-    package = Path(advcomm.__file__).parent
-    digest = hashlib.sha256()
-    for path in sorted(package.rglob("*.py")):
-        digest.update(path.relative_to(package).as_posix().encode())
-        digest.update(path.read_bytes())
-    return digest.hexdigest()
+def training_keys(scenario: str, iterations: str, *extra: str) -> tuple[str, ...]:
+    """The params keys a training stage's result depends on (its dvc.yaml params less
+    ``seeds``): the seed job's reuse key (:mod:`advcomm.seed_jobs`)."""
+    return (
+        "device",
+        "model",
+        "training",
+        f"schedule.{iterations}",
+        f"scenarios.{scenario}",
+        *extra,
+    )
 
 
 def checkpoint_dir(root: Path, setup: dict) -> Path:
@@ -64,13 +61,16 @@ def training_stage(
     mode: Mode,
     iterations: int,
     out_dir: Path,
+    checkpoints: Path,
     tracking_uri: str,
     init_policy: Path | None = None,
     n_adversaries: int = 0,
     message_filter: dict | None = None,
 ) -> Path:
-    """Train one policy; write ``policy.pt``, ``curve.csv`` and ``checkpoints/``."""
+    """Train one policy; write ``policy.pt`` and ``curve.csv`` to ``out_dir`` and the
+    resumable state to ``checkpoints``."""
     init_roles = load_policy(init_policy)[0] if init_policy is not None else None
+    out_dir.mkdir(parents=True, exist_ok=True)
     section = params.scenarios[scenario]
     config = params.scenario_config(scenario, n_adversaries=n_adversaries)
     logged = {
@@ -102,7 +102,7 @@ def training_stage(
         mode=mode,
         model=params.model,
         training=params.training,
-        run_dir=checkpoint_dir(out_dir / "checkpoints", logged),
+        run_dir=checkpoint_dir(checkpoints, logged),
         seed=params.seed,
         device=params.device,
         adversary_template=adversary_template(scenario),
