@@ -1,5 +1,6 @@
-# CPU reproduction profile: the whole DAG for one seed in about 80 minutes on a 2-core CPU
-# (`make reproduce-cpu`; 60 adversary iterations, which fit an hour, left every VIP
+# CPU reproduction profile: the whole DAG for params.yaml's three seeds, two at a time
+# (one seed took 81 minutes on a 2-core CPU) (`make reproduce-cpu`; 60 adversary
+# iterations, which fit an hour, left every VIP
 # adversary's curve flat: docs/decisions.md, "The CPU reproduction profile"). The thesis's scenarios, rules, learning rate and discount; what
 # the thesis leaves to the compute budget is cut: fewer environments, shorter VIP episodes
 # (250 steps, two waves of projectiles), smaller networks, fewer iterations and PPO epochs,

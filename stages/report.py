@@ -282,8 +282,9 @@ def main() -> None:
     logged = {"params_hash": params.digest(), "seeds": ",".join(map(str, seeds))}
     with stage_run(uri, "report", logged, {"seeds": logged["seeds"]}, run_name="report") as r:
         client = mlflow.MlflowClient()
-        for child in children:  # the UI shows every stage run under the report
-            client.set_tag(child.info.run_id, "mlflow.parentRunId", r.info.run_id)
+        for child in children:  # the UI shows every DVC stage's run (and its seeds') under it
+            if "dvc_stage" in child.data.tags:
+                client.set_tag(child.info.run_id, "mlflow.parentRunId", r.info.run_id)
         mlflow.log_artifact(str(args.out / "REPORT.md"))
         mlflow.log_artifacts(str(args.out / "tables"), artifact_path="tables")
 

@@ -29,7 +29,8 @@ cat > "$out/RUN.md" <<RUN
 # How these results were made
 
 - command: \`make reproduce-cpu\` (\`tools/reproduce_cpu.sh\`): \`dvc repro\` of the whole DAG
-  on \`profiles/cpu.yaml\` merged onto \`params.yaml\`, one seed ($(grep -m1 '^seed:' params.yaml))
+  on \`profiles/cpu.yaml\` merged onto \`params.yaml\`, seeds $(python -c 'import yaml; print(yaml.safe_load(open("params.yaml"))["seeds"])'),
+  $(python -c 'import os, yaml; w = yaml.safe_load(open("params.yaml"))["parallel"]["workers"]; print(w or os.cpu_count())') at a time
 - source commit: $(git log -1 --format='%H (%s)')
 - finished: $(date -u '+%Y-%m-%d %H:%M UTC')
 - machine: $(nproc) CPU cores ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)),

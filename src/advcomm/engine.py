@@ -52,7 +52,8 @@ def _on_ray(
     env = {name: os.environ[name] for name in FORWARDED_ENV if name in os.environ}
     runtime_env = {"env_vars": env}
     if parallel.address is None:
-        ray.init(
+        ray.init(  # "local": a fresh instance, even where a cluster runs on this machine
+            address="local",
             num_cpus=workers,
             include_dashboard=False,
             _node_ip_address=LOCAL_NODE_IP,

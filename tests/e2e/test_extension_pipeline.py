@@ -70,7 +70,8 @@ def test_the_new_scenarios_stages_ran_with_the_new_detector(extended_copy):
     }
     assert expected <= set(lock)
     saved = torch.load(
-        extended_copy / "data" / "rendezvous" / "detector" / "detector.pt", weights_only=True
+        extended_copy / "data" / "rendezvous" / "detector" / "seed_0" / "detector.pt",
+        weights_only=True,
     )
     assert saved["detector"] == "norm"
 

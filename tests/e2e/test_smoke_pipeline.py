@@ -1,4 +1,6 @@
-"""The whole DAG on the smoke profile, in a throw-away copy of this checkout."""
+"""The whole DAG on the smoke profile (one seed, run in each stage's process), in a
+throw-away copy of this checkout; several seeds on a Ray cluster are
+tests/e2e/test_seeds_on_cluster.py."""
 
 import json
 import os
@@ -72,13 +74,17 @@ def smoke_runs(smoke_copy: Path) -> list:
 def test_one_finished_mlflow_run_per_stage_execution(smoke_copy):
     lock = yaml.safe_load((smoke_copy / "dvc.lock").read_text())
     runs = smoke_runs(smoke_copy)
-    assert sorted(r.data.tags["dvc_stage"] for r in runs) == sorted(lock["stages"])
+    stage_runs = [r for r in runs if "dvc_stage" in r.data.tags]
+    assert sorted(r.data.tags["dvc_stage"] for r in stage_runs) == sorted(lock["stages"])
     assert {r.info.status for r in runs} == {"FINISHED"}
-    assert all(r.info.run_name == r.data.tags["dvc_stage"] for r in runs)
-    trained = [r for r in runs if r.data.tags["stage"].startswith("train_")]
+    assert all(r.info.run_name == r.data.tags["dvc_stage"] for r in stage_runs)
+    assert all(r.data.tags["seeds"] == "0" for r in stage_runs)
+    seed_runs = [r for r in runs if "dvc_stage" not in r.data.tags]
+    assert all(r.info.run_name.endswith("/seed_0") for r in seed_runs)
+    trained = [r for r in seed_runs if r.data.tags["stage"].startswith("train_")]
     # per scenario: cooperative, four adversary types, omniscient, detector
     assert len(trained) == 2 * (1 + 4 + 1 + 1)
-    for run in trained:  # the stage's own params and metrics land in its one run
+    for run in trained:  # the stage's own params and metrics land in its seed's run
         assert run.data.params and run.data.metrics, run.info.run_name
         assert run.data.tags["seed"] == "0", run.info.run_name
 
@@ -100,7 +106,8 @@ def test_every_thesis_table_has_our_value_in_every_thesis_cell(smoke_copy, table
     assert set(zip(side.row, side.column, strict=True)) == set(
         zip(reference.row, reference.column, strict=True)
     )
-    assert side[["mean_ours", "std_ours"]].notna().all().all()
+    assert side[["mean_ours", "low_ours", "high_ours", "std_ours"]].notna().all().all()
+    assert (side.n_seeds == 1).all()
 
 
 def test_report_has_verdicts_for_every_hypothesis_and_both_sides(smoke_copy):
@@ -118,9 +125,13 @@ def test_report_is_the_parent_mlflow_run_of_the_stage_runs(smoke_copy):
     runs = smoke_runs(smoke_copy)
     report = [r for r in runs if r.data.tags["stage"] == "report"]
     assert len(report) == 1
-    before = [r for r in runs if r.info.end_time <= report[0].info.start_time]
-    assert len(before) >= len(runs) - 3  # all but the report and, maybe, the animations
+    stage_runs = [r for r in runs if "dvc_stage" in r.data.tags]
+    before = [r for r in stage_runs if r.info.end_time <= report[0].info.start_time]
+    assert len(before) >= len(stage_runs) - 3  # all but the report and, maybe, animations
     assert all(r.data.tags["mlflow.parentRunId"] == report[0].info.run_id for r in before)
+    parents = {r.info.run_id for r in stage_runs}
+    seed_runs = [r for r in runs if "seed" in r.data.tags]
+    assert seed_runs and all(r.data.tags["mlflow.parentRunId"] in parents for r in seed_runs)
 
 
 def test_make_table_prints_ours_and_the_thesis(smoke_copy):
@@ -144,10 +155,10 @@ def test_multi_adversary_runs_add_k_adversaries_to_the_unchanged_team(
 ):
     from advcomm.messages import read_log
 
-    log = read_log(smoke_copy / "data" / scenario / "multi" / f"{k}_filtered.npz")
+    log = read_log(smoke_copy / "data" / scenario / "multi" / "seed_0" / f"{k}_filtered.npz")
     assert len(log.roles) == team + k
     assert log.roles[team:] == ("malicious",) * k
-    assert log.metadata["policy"].endswith("adv/malicious/policy.pt")
+    assert log.metadata["policy"].endswith("adv/malicious/seed_0/policy.pt")
 
 
 def test_second_repro_runs_nothing(smoke_copy):

@@ -60,48 +60,58 @@ def outputs(tmp_path_factory) -> Path:
     raw["device"] = "cuda"
     (tmp / "params.yaml").write_text(yaml.safe_dump(raw))
     data = tmp / "data"
-    stage(tmp, "train_coop", "--scenario", SCENARIO, "--out", str(data / "coop"))
+    seed = "seed_{seed}"  # the smoke profile runs seed 0 only
+    ckpt = ("--checkpoints", str(tmp / "checkpoints" / seed))
+    stage(tmp, "train_coop", "--scenario", SCENARIO, "--out", str(data / "coop" / seed), *ckpt)
     stage(
         tmp,
         "train_adversary",
         *("--scenario", SCENARIO, "--agent-type", "malicious"),
-        *("--coop-policy", str(data / "coop" / "policy.pt"), "--out", str(data / "malicious")),
+        *("--coop-policy", str(data / "coop" / seed / "policy.pt")),
+        *("--out", str(data / "malicious" / seed), "--checkpoints", str(tmp / "ck_adv" / seed)),
     )
     for agent_type, policy in (("cooperative", "coop"), ("malicious", "malicious")):
         stage(
             tmp,
             "collect_messages",
             *("--scenario", SCENARIO, "--agent-type", agent_type),
-            *("--policy", str(data / policy / "policy.pt")),
-            *("--out", str(data / "messages" / f"{agent_type}.npz")),
+            *("--policy", str(data / policy / seed / "policy.pt")),
+            *("--out", str(data / "messages" / agent_type / f"{seed}.npz")),
         )
     stage(
         tmp,
         "train_detector",
-        *("--scenario", SCENARIO, "--log", str(data / "messages" / "cooperative.npz")),
-        *("--out", str(data / "detector")),
+        *("--scenario", SCENARIO, "--log", str(data / "messages" / "cooperative" / f"{seed}.npz")),
+        *("--out", str(data / "detector" / seed)),
     )
     stage(
         tmp,
         "filtered_rollouts",
         *("--scenario", SCENARIO, "--agent-type", "malicious"),
-        *("--policy", str(data / "malicious" / "policy.pt")),
-        *("--detector", str(data / "detector" / "detector.pt")),
-        *("--unfiltered", str(data / "messages" / "malicious.npz")),
-        *("--out-log", str(data / "rollouts" / "malicious_filtered.npz")),
-        *("--out", str(data / "rollouts" / "malicious.json")),
+        *("--policy", str(data / "malicious" / seed / "policy.pt")),
+        *("--detector", str(data / "detector" / seed / "detector.pt")),
+        *("--unfiltered", str(data / "messages" / "malicious" / f"{seed}.npz")),
+        *("--out-log", str(data / "rollouts" / "malicious" / f"{seed}_filtered.npz")),
+        *("--out", str(data / "rollouts" / "malicious" / f"{seed}.json")),
     )
     return data
 
 
-@pytest.mark.parametrize("saved", ["coop/policy.pt", "malicious/policy.pt", "detector/detector.pt"])
+@pytest.mark.parametrize(
+    "saved", ["coop/seed_0/policy.pt", "malicious/seed_0/policy.pt", "detector/seed_0/detector.pt"]
+)
 def test_saved_tensors_are_on_the_cpu(outputs, saved):
     found = tensors(torch.load(outputs / saved, weights_only=True))  # no map_location
     assert found and all(t.device.type == "cpu" for t in found)
 
 
 @pytest.mark.parametrize(
-    "log", ["messages/cooperative.npz", "messages/malicious.npz", "rollouts/malicious_filtered.npz"]
+    "log",
+    [
+        "messages/cooperative/seed_0.npz",
+        "messages/malicious/seed_0.npz",
+        "rollouts/malicious/seed_0_filtered.npz",
+    ],
 )
 def test_message_logs_hold_finite_arrays(outputs, log):
     with np.load(outputs / log, allow_pickle=False) as archive:
