@@ -75,7 +75,7 @@ def main() -> None:
     parser.add_argument("--scenario", default="discovery")
     parser.add_argument("--seeds", type=int, default=2)
     parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--iterations", type=int, default=10)
+    parser.add_argument("--iterations", type=int, default=30)
     parser.add_argument("--repeats", type=int, default=1)
     parser.add_argument("--address", default=None, help="a Ray cluster; default: local Ray")
     parser.add_argument("--out", type=Path, help="CSV of the measured times")

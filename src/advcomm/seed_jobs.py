@@ -91,11 +91,18 @@ def _hash_path(digest, path: Path) -> None:
         digest.update(file.read_bytes())
 
 
+def _script_digest() -> str:
+    """The running stage script's hash (empty where Python runs no script file)."""
+    script = getattr(sys.modules.get("__main__"), "__file__", None)
+    return hashlib.sha256(Path(script).read_bytes()).hexdigest() if script else ""
+
+
 def job_key(job: SeedJob, params_keys: Iterable[str], fingerprint: str) -> str:
     """Everything the job's result depends on, hashed."""
     described = {
         "stage": job.stage,
-        "script": hashlib.sha256(Path(sys.argv[0]).read_bytes()).hexdigest(),
+        "seed": job.seed,
+        "script": _script_digest(),
         "source": fingerprint,
         "options": {k: str(v) for k, v in sorted(vars(job.args).items()) if k != "params"},
         "params": {key: job.params.section(key) for key in params_keys},
@@ -163,6 +170,11 @@ def run_per_seed(
         job.stamp.unlink(missing_ok=True)
     parent = mlflow.active_run()
     parent_id = parent.info.run_id if parent is not None else None
+    if parent is None:  # create the store here: jobs creating it side by side would race
+        from advcomm.tracking import EXPERIMENT, tracking_uri
+
+        mlflow.set_tracking_uri(tracking_uri())
+        mlflow.set_experiment(EXPERIMENT)
 
     def stamp(index: int) -> None:
         job, key = pending[index]

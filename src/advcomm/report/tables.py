@@ -89,6 +89,7 @@ def side_by_side(ours: pd.DataFrame, reference: pd.DataFrame, table: str) -> pd.
     merged = thesis.merge(ours, on=["row", "column"], how="outer")
     merged["order"] = merged["order"].fillna(merged["order_ours"])
     merged = merged.sort_values("order", kind="stable")
+    merged["n_seeds"] = merged["n_seeds"].astype("Int64")  # blank where we have no cell
     columns = [f"{c}_ours" if c != "n_seeds" else c for c in OURS]
     return merged[["row", "column", *columns, "mean_thesis", "std_thesis"]]
 
