@@ -24,14 +24,8 @@ KINDS = ("statistics", "scores", "filtering", "omniscient", "multi_adversary")
 
 
 @pytest.fixture(scope="module")
-def extended_copy(tmp_path_factory) -> Path:
-    dest = tmp_path_factory.mktemp("extended")
-    subprocess.run(
-        [str(ROOT / "tools" / "scratch_copy.sh"), str(dest), "profiles/smoke.yaml"],
-        check=True,
-        env=ENV,
-        timeout=300,
-    )
+def extended_copy(scratch_copy, tmp_path_factory) -> Path:
+    dest = scratch_copy(tmp_path_factory.mktemp("extended"), ENV)
     modules = module_blocks()
     assert sorted(modules) == [
         "src/advcomm/detection/norm.py",

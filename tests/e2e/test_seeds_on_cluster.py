@@ -74,14 +74,8 @@ def repro(copy: Path, *args: str) -> subprocess.CompletedProcess:
 
 
 @pytest.fixture(scope="module")
-def cluster_copy(tmp_path_factory, ray_cluster) -> Path:
-    dest = tmp_path_factory.mktemp("cluster")
-    subprocess.run(
-        [str(ROOT / "tools" / "scratch_copy.sh"), str(dest), "profiles/smoke.yaml"],
-        check=True,
-        env=ENV,
-        timeout=300,
-    )
+def cluster_copy(scratch_copy, tmp_path_factory, ray_cluster) -> Path:
+    dest = scratch_copy(tmp_path_factory.mktemp("cluster"), ENV)
     params = yaml.safe_load((dest / "params.yaml").read_text())
     params["scenarios"] = {"vip": params["scenarios"]["vip"]}
     params["agents"]["types"] = TYPES

@@ -88,25 +88,24 @@ def test_planted_noisy_agent_is_ranked_first_through_the_stages(tmp_path, detect
     assert max(means, key=means.get) == "Adversarial Agent"
 
 
+def score_every_seed(tmp_path: Path) -> subprocess.CompletedProcess:
+    """``score`` on params.yaml's seeds, reading ``log/`` and ``det/``, writing ``s/``."""
+    return stage(
+        "score",
+        *("--agent-type", "faulty", "--params", str(ROOT / "params.yaml")),
+        *("--log", str(tmp_path / "log" / "seed_{seed}.npz")),
+        *("--detectors", str(tmp_path / "det" / "seed_{seed}")),
+        *("--out", str(tmp_path / "s" / "seed_{seed}.json")),
+    )
+
+
 def test_score_refuses_a_missing_detector(tmp_path, message_log):
     rng = np.random.default_rng(0)
     for seed in (0, 1, 2):  # params.yaml's seeds
         log = message_log(smooth_messages(rng, 3), ["cooperative"] * 3)
         write_log(tmp_path / "log" / f"seed_{seed}.npz", log)
         (tmp_path / "det" / f"seed_{seed}").mkdir(parents=True)
-    result = stage(
-        "score",
-        "--agent-type",
-        "faulty",
-        "--log",
-        str(tmp_path / "log" / "seed_{seed}.npz"),
-        "--detectors",
-        str(tmp_path / "det" / "seed_{seed}"),
-        "--out",
-        str(tmp_path / "s" / "seed_{seed}.json"),
-        "--params",
-        str(ROOT / "params.yaml"),
-    )
+    result = score_every_seed(tmp_path)
     assert result.returncode == 2
     assert len(result.stderr.strip().splitlines()) == 1
     assert "seed_0/detector.pt" in result.stderr
@@ -114,19 +113,7 @@ def test_score_refuses_a_missing_detector(tmp_path, message_log):
 
 
 def test_a_stage_names_the_seed_whose_input_is_missing(tmp_path):
-    result = stage(
-        "score",
-        "--agent-type",
-        "faulty",
-        "--log",
-        str(tmp_path / "log" / "seed_{seed}.npz"),
-        "--detectors",
-        str(tmp_path / "det" / "seed_{seed}"),
-        "--out",
-        str(tmp_path / "s" / "seed_{seed}.json"),
-        "--params",
-        str(ROOT / "params.yaml"),
-    )
+    result = score_every_seed(tmp_path)
     assert result.returncode == 2
     assert result.stderr.strip() == (
         f"error: seed 0: input not found: {tmp_path / 'log' / 'seed_0.npz'}"
