@@ -152,7 +152,7 @@ def corrupt_policy(tmp_path: Path) -> Path:
     ("agent_type", "policy", "message"),
     [
         ("sneaky", lambda tmp: tmp / "missing.pt", "unknown agent type 'sneaky'"),
-        ("malicious", lambda tmp: tmp / "missing.pt", "policy not found"),
+        ("malicious", lambda tmp: tmp / "missing.pt", "seed 0: input not found"),
         ("malicious", corrupt_policy, "not a readable policy file"),
     ],
 )
