@@ -96,7 +96,7 @@ def run_jobs(
         return
     workers = min(worker_count(parallel), len(calls))
     if parallel.address is not None or workers > 1:
-        _on_ray(calls, labels, parallel, max(workers, 1), on_done)
+        _on_ray(calls, labels, parallel, workers, on_done)
         return
     for index, call in enumerate(calls):
         print(f"running {labels[index]}")

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+from collections.abc import Iterable
 from typing import Any, Literal
 
 from pydantic import (
@@ -170,7 +171,7 @@ class DetectionParams(Section):
 class ParallelParams(Section):
     """Where a stage's independent per-seed work runs: up to ``workers`` at a time, on a
     local Ray instance the stage starts, or on the Ray cluster at ``address``. It never
-    changes a result, so no stage depends on it (docs/decisions.md, "Seeds in parallel")."""
+    changes a result, so no stage depends on it (docs/decisions.md, "Seeds")."""
 
     workers: NonNegativeInt = 0  # 0: one per CPU core of this machine
     address: str | None = None  # e.g. "127.0.0.2:6379" or "auto"; None: a local Ray
@@ -210,12 +211,16 @@ class Params(Section):
             raise ValueError(f"seed {seed} is not among seeds {self.seeds}")
         return self.model_copy(update={"seeds": [seed]})
 
-    def section(self, key: str) -> Any:
-        """The validated value at a dotted key such as ``scenarios.vip`` (JSON types)."""
-        value: Any = self.model_dump(mode="json")
-        for part in key.split("."):
-            value = value[part]
-        return value
+    def sections(self, keys: Iterable[str]) -> dict[str, Any]:
+        """Dotted key (such as ``scenarios.vip``) -> its validated value, as JSON types."""
+        dumped = self.model_dump(mode="json")
+        found = {}
+        for key in keys:
+            value: Any = dumped
+            for part in key.split("."):
+                value = value[part]
+            found[key] = value
+        return found
 
     def digest(self) -> str:
         """Short hash of every validated value: provenance for logs and reports."""

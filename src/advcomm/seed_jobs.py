@@ -105,7 +105,7 @@ def job_key(job: SeedJob, params_keys: Iterable[str], fingerprint: str) -> str:
         "script": _script_digest(),
         "source": fingerprint,
         "options": {k: str(v) for k, v in sorted(vars(job.args).items()) if k != "params"},
-        "params": {key: job.params.section(key) for key in params_keys},
+        "params": job.params.sections(params_keys),
     }
     digest = hashlib.sha256(json.dumps(described, sort_keys=True).encode())
     for path in job.inputs:
