@@ -63,6 +63,8 @@ training:             # IPPO; Table B values, BenchMARL on-policy defaults other
   n_minibatch_iters: 45
   minibatch_size: 400
   checkpoint_every: 10          # iterations
+  adversary_critic: own         # "joint": its value reads every agent (tried: docs/decisions.md)
+  adversary_advantage: raw      # "standardised": over each batch (tried: docs/decisions.md)
 
 schedule:             # one iteration = one full episode in each of num_envs envs
   cooperative_iterations: 1000

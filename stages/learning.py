@@ -41,9 +41,7 @@ def main() -> None:
     for seed, seed_curves in curves.items():
         folder = seed_entry(args.out, seed)
         (folder / "curves").mkdir(parents=True, exist_ok=True)
-        tests = [
-            learning(t, curve, seed) for t, curve in seed_curves.items() if t != "cooperative"
-        ]
+        tests = [learning(t, curve, seed) for t, curve in seed_curves.items() if t != "cooperative"]
         for agent_type, curve in seed_curves.items():
             curve.to_csv(folder / "curves" / f"{agent_type}.csv", index=False)
         learning_table(tests).to_csv(folder / "learning.csv", index=False)

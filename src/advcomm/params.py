@@ -84,6 +84,12 @@ class TrainingParams(Section):
     n_minibatch_iters: PositiveInt = 45
     minibatch_size: PositiveInt = 400
     checkpoint_every: PositiveInt = 10
+    # How an adversary's PPO is fitted, which the thesis leaves open (docs/decisions.md,
+    # "Training"); cooperative training reads neither. "joint": the adversary's critic
+    # reads every agent's observation; "standardised": its advantage is standardised
+    # over each collected batch.
+    adversary_critic: Literal["own", "joint"] = "own"
+    adversary_advantage: Literal["raw", "standardised"] = "raw"
 
 
 class ScheduleParams(Section):

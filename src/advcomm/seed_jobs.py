@@ -131,10 +131,9 @@ def _seed_run(job: SeedJob, parent_run_id: str | None, work: Callable[[SeedJob],
     """The job inside its own MLflow run, a child of the stage's, tagged with its seed."""
     import mlflow
 
-    from advcomm.tracking import EXPERIMENT, tracking_uri
+    from advcomm.tracking import tracking_uri, use_store
 
-    mlflow.set_tracking_uri(tracking_uri())
-    mlflow.set_experiment(EXPERIMENT)
+    use_store(tracking_uri())
     name = f"{os.environ.get('DVC_STAGE') or job.stage}/seed_{job.seed}"
     tags = {"seed": str(job.seed), "stage": job.stage}
     with mlflow.start_run(run_name=name, nested=True, parent_run_id=parent_run_id, tags=tags):
@@ -170,11 +169,10 @@ def run_per_seed(
         job.stamp.unlink(missing_ok=True)
     parent = mlflow.active_run()
     parent_id = parent.info.run_id if parent is not None else None
-    if parent is None:  # create the store here: jobs creating it side by side would race
-        from advcomm.tracking import EXPERIMENT, tracking_uri
+    if parent is None:  # create the store here, before the jobs open it side by side
+        from advcomm.tracking import tracking_uri, use_store
 
-        mlflow.set_tracking_uri(tracking_uri())
-        mlflow.set_experiment(EXPERIMENT)
+        use_store(tracking_uri())
 
     def stamp(index: int) -> None:
         job, key = pending[index]

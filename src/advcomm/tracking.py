@@ -8,6 +8,7 @@ Stages track to ``sqlite:///mlflow.db`` unless ``MLFLOW_TRACKING_URI`` says othe
 
 from __future__ import annotations
 
+import fcntl
 import os
 import subprocess
 from collections.abc import Iterator, Mapping
@@ -23,6 +24,26 @@ DEFAULT_TRACKING_URI = "sqlite:///mlflow.db"
 
 def tracking_uri() -> str:
     return os.environ.get("MLFLOW_TRACKING_URI", DEFAULT_TRACKING_URI)
+
+
+def use_store(uri: str) -> None:
+    """Point MLflow at ``uri`` and select the project's experiment, creating both if new.
+
+    Two processes that open a fresh SQLite store at once both run MLflow's schema
+    migrations, and one fails (alembic: "expected to match one row"); stages launched
+    side by side do that. An exclusive lock on ``<db>.lock`` makes the first creation
+    one at a time; it is held only while the store is opened.
+    """
+    mlflow.set_tracking_uri(uri)
+    prefix = "sqlite:///"
+    if not uri.startswith(prefix):
+        mlflow.set_experiment(EXPERIMENT)
+        return
+    lock = Path(uri.removeprefix(prefix) + ".lock")
+    lock.parent.mkdir(parents=True, exist_ok=True)
+    with lock.open("w") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        mlflow.set_experiment(EXPERIMENT)
 
 
 def git_commit(cwd: Path | None = None) -> str:
@@ -62,8 +83,7 @@ def stage_run(
     """
     active = mlflow.active_run()
     if active is None:
-        mlflow.set_tracking_uri(tracking_uri)
-        mlflow.set_experiment(EXPERIMENT)
+        use_store(tracking_uri)
     with nullcontext(active) if active else mlflow.start_run(run_name=run_name or stage) as run:
         mlflow.set_tags({"stage": stage, "git_commit": git_commit(), **tags})
         mlflow.log_params(flatten(params))

@@ -190,3 +190,22 @@ def test_warmup_fits_the_critic_before_the_first_actor_update(tmp_path, constant
     for role, state in fresh_actor.items():  # no actor weight moved during the warm-up
         assert_same(probe.actors[0][role], state)
     assert_same(team_critic_states(warm_critic), team_critic_states(fresh_critic))
+
+
+def test_the_adversary_advantage_is_standardised_over_the_batch(tmp_path, constant_pay):
+    probe = Probe()
+    base = setup(tmp_path, iterations=1)
+    experiment = build_experiment(base, [probe])
+    experiment.run()
+    algorithm, batch = experiment.algorithm, probe.batches[0]
+
+    def advantage(standardise: bool) -> Tensor:
+        algorithm.standardise = standardise
+        return algorithm.process_batch(keys.GROUP, batch.clone()).get((keys.GROUP, "advantage"))
+
+    raw, standardised = advantage(False), advantage(True)
+    own = raw[..., ADV, :]
+    torch.testing.assert_close(standardised[..., ADV, :], (own - own.mean()) / own.std())
+    assert abs(float(own.mean())) > 0.01  # the raw one was not standardised already
+    for team in (raw, standardised):  # the team's terms carry the adversary's advantage
+        assert torch.equal(team[..., :ADV, :], team[..., ADV:, :].expand_as(team[..., :ADV, :]))

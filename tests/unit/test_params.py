@@ -46,6 +46,16 @@ def test_params_match_the_thesis_tables(thesis_params):
         (("parallel", "workers"), -1, r"invalid parallel\.workers=-1"),
         (("parallel", "wrokers"), 2, r"invalid parallel\.wrokers=2 \(unknown key\)"),
         (("device",), "tpu", r"invalid device='tpu'"),
+        (
+            ("training", "adversary_critic"),
+            "shared",
+            r"invalid training\.adversary_critic='shared'",
+        ),
+        (
+            ("training", "adversary_advantage"),
+            "norm",
+            r"invalid training\.adversary_advantage='norm'",
+        ),
         (("scenarios", "discovery", "num_envs"), 0, r"scenarios\.discovery\.num_envs=0"),
         (
             ("scenarios", "discovery", "task", "comms_range"),

@@ -165,3 +165,35 @@ def test_invalid_configs_raise():
         make_critic(activation="sigmoid")
     with pytest.raises(ValueError, match="not a global one"):
         make_critic(centralised=True)
+
+
+def test_a_joint_role_reads_every_agents_input_and_the_others_only_their_own():
+    critic = make_critic(joint_roles=(ADVERSARY,))
+    obs, pos = random_inputs(4)
+    before = critic(make_td(obs, pos)).get(VALUE)
+    obs[1] += 1.0  # a regular agent moves
+    after = critic(make_td(obs, pos)).get(VALUE)
+    changed = ~torch.isclose(before, after).squeeze(-1)
+    assert changed.tolist() == [False, True, False, True]
+
+
+def test_a_joint_roles_value_is_its_network_on_its_own_then_everyones_input():
+    critic = make_critic(joint_roles=(ADVERSARY,))
+    obs, pos = random_inputs(4, (3,))
+    values = critic(make_td(obs, pos)).get(VALUE)
+    inputs = torch.cat([obs, pos], -1)
+    with torch.no_grad():
+        expected = critic.role_nets[ADVERSARY](torch.cat([inputs[:, 3], inputs.flatten(-2)], -1))
+        regular = critic.role_nets["regular"](inputs[:, 1])
+    torch.testing.assert_close(values[:, 3], expected)
+    torch.testing.assert_close(values[:, 1], regular)
+
+
+def test_a_joint_critic_under_vmap_matches_batched_call():
+    critic = make_critic(("regular", "adversary", "regular", "vip"), joint_roles=(ADVERSARY,))
+    obs, pos = random_inputs(4, (6,))
+
+    def value(o, p):
+        return critic(TensorDict({keys.OBS: o, keys.POS: p}, batch_size=[])).get(VALUE)
+
+    torch.testing.assert_close(torch.vmap(value)(obs, pos), critic(make_td(obs, pos)).get(VALUE))

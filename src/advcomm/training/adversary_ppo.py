@@ -14,6 +14,12 @@ return fell while it trained. Here, in adversarial mode, every team agent's adva
 replaced by the adversaries' (their mean, when several train at once) after GAE; the
 team's value targets are untouched and its critic stays frozen. Cooperative training is
 plain IPPO.
+
+With ``standardise_adversary_advantage`` the adversaries' advantage is standardised over
+the collected batch first (zero mean, unit std). IPPO uses raw advantages; a reward
+summed over the team (−Σ team) has several times the team's scale and noise, and
+centring it removes the part of the batch's mean return that the adversary's fresh
+critic has not yet learnt.
 """
 
 from __future__ import annotations
@@ -31,12 +37,19 @@ from advcomm.models.role_policy import ADVERSARY, Mode
 class AdversaryIppo(Ippo):
     """IPPO whose team likelihood terms carry the adversary's advantage (see module)."""
 
-    def __init__(self, roles: Sequence[str], mode: Mode, **kwargs):
+    def __init__(
+        self,
+        roles: Sequence[str],
+        mode: Mode,
+        standardise_adversary_advantage: bool = False,
+        **kwargs,
+    ):
         super().__init__(**kwargs)
         self.adversary_mask = torch.tensor([role == ADVERSARY for role in roles])
         self.messages_on_adversary_advantage = mode == "adversarial" and bool(
             self.adversary_mask.any()
         )
+        self.standardise = standardise_adversary_advantage
 
     def process_batch(self, group: str, batch: TensorDictBase) -> TensorDictBase:
         batch = super().process_batch(group, batch)
@@ -44,6 +57,10 @@ class AdversaryIppo(Ippo):
             key = (group, "advantage")
             advantage = batch.get(key)  # [..., n_agents, 1]
             mask = self.adversary_mask.to(advantage.device).unsqueeze(-1)
+            if self.standardise:
+                own = advantage[..., self.adversary_mask.to(advantage.device), :]
+                scaled = (advantage - own.mean()) / own.std().clamp_min(1e-8)
+                advantage = torch.where(mask, scaled, advantage)
             adversaries = (advantage * mask).sum(-2, keepdim=True) / mask.sum()
             batch.set(key, torch.where(mask, advantage, adversaries.expand_as(advantage)))
         return batch
@@ -52,10 +69,11 @@ class AdversaryIppo(Ippo):
 @dataclass
 class AdversaryIppoConfig(IppoConfig):
     """BenchMARL's IPPO config plus the roles and mode that decide whose advantage the
-    team's likelihood terms carry."""
+    team's likelihood terms carry, and whether the adversaries' is standardised."""
 
     roles: Sequence[str] = field(default_factory=tuple)
     mode: Mode = "cooperative"
+    standardise_adversary_advantage: bool = False
 
     @staticmethod
     def associated_class() -> type[Ippo]:

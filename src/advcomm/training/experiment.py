@@ -18,7 +18,7 @@ from benchmarl.models.common import ModelConfig
 
 from advcomm.devices import resolve_device
 from advcomm.models.role_critic import RoleCriticConfig
-from advcomm.models.role_policy import Mode, RolePolicy, RolePolicyConfig
+from advcomm.models.role_policy import ADVERSARY, Mode, RolePolicy, RolePolicyConfig
 from advcomm.params import ModelParams, TrainingParams
 from advcomm.training.adversary_ppo import AdversaryIppoConfig
 from advcomm.training.curves import CurveCallback, truncate_curve
@@ -59,10 +59,12 @@ class TrainingSetup:
         return scenario_roles(self.scenario, dict(self.scenario_kwargs))
 
 
-def ippo_config(roles: Sequence[str] = (), mode: Mode = "cooperative") -> AdversaryIppoConfig:
+def ippo_config(
+    roles: Sequence[str] = (), mode: Mode = "cooperative", standardise: bool = False
+) -> AdversaryIppoConfig:
     """BenchMARL's IPPO defaults, with a Normal (not TanhNormal) policy and, in adversarial
-    mode, the adversary's advantage on the team's likelihood terms
-    (:mod:`advcomm.training.adversary_ppo`).
+    mode, the adversary's advantage (``standardise``: standardised over the batch) on the
+    team's likelihood terms (:mod:`advcomm.training.adversary_ppo`).
 
     TanhNormal's log-probability overflows once a policy saturates: a frozen cooperative
     policy fed faulty readings produced log-probs of 4e6 and a NaN PPO loss at the first
@@ -70,7 +72,10 @@ def ippo_config(roles: Sequence[str] = (), mode: Mode = "cooperative") -> Advers
     """
     defaults = vars(IppoConfig.get_from_yaml())
     return AdversaryIppoConfig(
-        **{**defaults, "use_tanh_normal": False}, roles=tuple(roles), mode=mode
+        **{**defaults, "use_tanh_normal": False},
+        roles=tuple(roles),
+        mode=mode,
+        standardise_adversary_advantage=standardise,
     )
 
 
@@ -134,10 +139,17 @@ def actor_config(setup: TrainingSetup) -> RolePolicyConfig:
 
 
 def critic_config(setup: TrainingSetup) -> RoleCriticConfig:
-    """The policy's roles, sizes and mode, so each role's value is fitted to its own reward."""
+    """The policy's roles, sizes and mode, so each role's value is fitted to its own reward;
+    the adversary's reads every agent's observation when ``training.adversary_critic`` is
+    ``joint``."""
     m = setup.model
+    joint = (ADVERSARY,) if setup.training.adversary_critic == "joint" else ()
     return RoleCriticConfig(
-        roles=setup.roles, num_cells=list(m.num_cells), activation=m.activation, mode=setup.mode
+        roles=setup.roles,
+        num_cells=list(m.num_cells),
+        activation=m.activation,
+        mode=setup.mode,
+        joint_roles=joint,
     )
 
 
@@ -157,7 +169,9 @@ def build_experiment(
         callbacks = [*callbacks, FilterFlagsInBatch()]
     return Experiment(
         task=make_task(setup),
-        algorithm_config=ippo_config(setup.roles, setup.mode),
+        algorithm_config=ippo_config(
+            setup.roles, setup.mode, setup.training.adversary_advantage == "standardised"
+        ),
         model_config=actor or actor_config(setup),
         critic_model_config=critic_config(setup),
         seed=setup.seed,
