@@ -222,3 +222,46 @@ def test_collect_refuses_a_policy_of_another_scenario(trained):
     )
     assert result.returncode == 2
     assert "was trained on vip" in result.stderr
+
+
+def test_message_attack_scales_only_the_attackers_messages(trained):
+    from advcomm.cli import load_params
+    from advcomm.rollouts.message_attack import ATTACKER, AttackOutcome, attack_log
+
+    params = load_params(trained / "params.yaml")
+    policy = trained / "coop" / "seed_0" / "policy.pt"
+    logs = {gain: attack_log(params, "vip", policy, gain) for gain in (1.0, 0.0, -10.0)}
+    copy = logs[1.0]
+    assert copy.roles == ("vip", "regular", "regular", "regular", ATTACKER)
+    # step 0 is the same seeded scene under every gain: only the attacker's message differs
+    first = {gain: log.messages[:, 0] for gain, log in logs.items()}
+    np.testing.assert_allclose(first[-10.0][:, -1], -10 * first[1.0][:, -1], rtol=1e-5, atol=1e-6)
+    np.testing.assert_array_equal(first[-10.0][:, :-1], first[1.0][:, :-1])
+    assert first[1.0][:, -1].any()
+    assert not logs[0.0].messages[..., -1, :].any()  # silenced at every step
+    outcome = AttackOutcome.of(0.0, logs[0.0])
+    returns = logs[0.0].task_rewards.sum(axis=1)
+    assert outcome.team_return == pytest.approx(returns[:, :-1].mean())
+    assert outcome.attacker_return == pytest.approx(returns[:, -1].mean())
+
+
+def test_message_attack_tool_prints_a_row_per_gain_and_refuses_bad_input(trained):
+    tool = [sys.executable, str(ROOT / "tools" / "message_attack.py")]
+    common = ["--params", str(trained / "params.yaml")]
+    policy = str(trained / "coop" / "seed_0" / "policy.pt")
+    ok = subprocess.run(
+        [*tool, *common, "--scenario", "vip", "--policy", policy, "--gains", "1", "-10"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert ok.returncode == 0, ok.stderr[-3000:]
+    rows = [line for line in ok.stdout.splitlines() if line.startswith("| 1 ") or "| -10 " in line]
+    assert len(rows) == 2
+    wrong = subprocess.run(
+        [*tool, *common, "--scenario", "discovery", "--policy", policy],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert wrong.returncode == 2 and "was trained on vip" in wrong.stderr

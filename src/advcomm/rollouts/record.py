@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import torch
 
 from advcomm.messages import MessageLog
+from advcomm.models.role_policy import RolePolicy
 from advcomm.params import Params
 from advcomm.roles import ADVERSARY
 from advcomm.rollouts.actor import ippo_actor, role_policy
@@ -29,12 +30,14 @@ def message_log(
     detector: Path | None = None,
     window: int | None = None,
     n_adversaries: int | None = None,
+    adjust: Callable[[RolePolicy], None] | None = None,
 ) -> MessageLog:
     """Roll the policy out for ``collect.episodes`` seeded episodes and log everything.
 
     With ``detector`` (and its ``window``), the online filter runs inside the policy;
     the episodes are the same seeded ones as without it. ``n_adversaries`` adds more
     adversaries than the policy was trained with; they share its adversary sub-network.
+    ``adjust`` changes the loaded policy before the rollouts (a scripted attack does).
     """
     role_states, meta = load_policy(policy)
     if n_adversaries is None:
@@ -67,6 +70,8 @@ def message_log(
         adversary_template=adversary_template(scenario),
         message_filter=message_filter,
     )
+    if adjust is not None:
+        adjust(model)
     arrays = record_rollouts(
         env, ippo_actor(env, model), episodes, section.max_steps, config.comms_range
     )
