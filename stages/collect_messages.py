@@ -5,19 +5,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from advcomm.cli import InputError, logged_types, run, stage_args, stage_parser
+from advcomm.cli import logged_types, run, stage_args, stage_parser
 from advcomm.messages import write_log
 from advcomm.rollouts.record import message_log
 from advcomm.seed_jobs import SeedJob, run_per_seed
-from advcomm.training.policy_file import load_policy
+from advcomm.training.policy_file import check_policy_scenario
 
 
 def check(job: SeedJob) -> None:
-    _, meta = load_policy(job.args.policy)
-    if meta["scenario"] != job.args.scenario:
-        raise InputError(
-            f"{job.args.policy} was trained on {meta['scenario']}, not {job.args.scenario}"
-        )
+    check_policy_scenario(job.args.policy, job.args.scenario)
 
 
 def collect(job: SeedJob) -> None:

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from advcomm.cli import InputError, load_params, require_scenario, run
 from advcomm.rollouts.message_attack import AttackOutcome, attack_log
-from advcomm.training.policy_file import load_policy
+from advcomm.training.policy_file import check_policy_scenario
 
 
 def main() -> None:
@@ -31,9 +31,7 @@ def main() -> None:
     seed = params.seeds[0] if args.seed is None else args.seed
     if seed not in params.seeds:
         raise InputError(f"--seed {seed} is not among {args.params}'s seeds {params.seeds}")
-    _, meta = load_policy(args.policy)
-    if meta["scenario"] != args.scenario:
-        raise InputError(f"{args.policy} was trained on {meta['scenario']}, not {args.scenario}")
+    check_policy_scenario(args.policy, args.scenario)
     params = params.for_seed(seed)
     print("| gain | team return per agent | SE | attacker's return |")
     print("|---|---|---|---|")

@@ -58,7 +58,7 @@ class AdversaryIppo(Ippo):
             advantage = batch.get(key)  # [..., n_agents, 1]
             mask = self.adversary_mask.to(advantage.device).unsqueeze(-1)
             if self.standardise:
-                own = advantage[..., self.adversary_mask.to(advantage.device), :]
+                own = advantage[..., mask.squeeze(-1), :]
                 scaled = (advantage - own.mean()) / own.std().clamp_min(1e-8)
                 advantage = torch.where(mask, scaled, advantage)
             adversaries = (advantage * mask).sum(-2, keepdim=True) / mask.sum()

@@ -42,3 +42,10 @@ def load_policy(path: Path) -> tuple[dict[str, dict], dict[str, Any]]:
     if not isinstance(saved, dict) or saved.get("format") != FORMAT:
         raise PolicyFileError(f"{path}: not an advcomm policy (expected format {FORMAT})")
     return saved["roles"], saved["meta"]
+
+
+def check_policy_scenario(path: Path, scenario: str) -> None:
+    """Refuse a policy trained on another scenario than the one it is asked to play."""
+    trained_on = load_policy(path)[1]["scenario"]
+    if trained_on != scenario:
+        raise PolicyFileError(f"{path} was trained on {trained_on}, not {scenario}")
