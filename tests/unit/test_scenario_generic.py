@@ -98,7 +98,7 @@ def test_random_steps(make_env, scenario, n_adversaries):
         agents = torch.stack([agent.state.pos for agent in env.agents], dim=1)
         assert (agents.abs() <= 1.0 + 1e-6).all()
         for agent, o in zip(env.agents, obs, strict=True):
-            max_range = agent.sensors[0]._max_range
+            max_range = agent.lidar.max_range
             assert (o["obs"][:, 4:] <= max_range + 1e-6).all()
     moved = (all_positions(env) - start)[:, : env.n_agents].norm(dim=-1)
     assert (moved > 0).all()

@@ -360,7 +360,7 @@ def test_observations_padded_to_the_widest_lidar(make_env, vip_rays, regular_ray
     ):
         assert agent_obs["obs"].shape == (3, width)
         readings = agent_obs["obs"][:, 4 : 4 + n_rays]
-        torch.testing.assert_close(readings, agent.sensors[0]._last_measurement)
+        torch.testing.assert_close(readings, env.scenario.lidar_readings(agent))
         assert (agent_obs["obs"][:, 4 + n_rays :] == 0).all()
 
 

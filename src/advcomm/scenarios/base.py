@@ -18,10 +18,10 @@ from pydantic import BaseModel, ConfigDict, NonNegativeInt, PositiveFloat, Valid
 from torch import Tensor
 from vmas.simulator.core import Agent, Entity, Landmark, Sphere, World
 from vmas.simulator.scenario import BaseScenario
-from vmas.simulator.sensors import Lidar
 from vmas.simulator.utils import Color, ScenarioUtils
 
 from advcomm.roles import ADVERSARY, COOPERATIVE, REGULAR, VIP
+from advcomm.scenarios.lidar import ray_angles, sphere_ray_distances
 from advcomm.validation import first_error
 
 ROLE_COLORS: dict[str, tuple[float, float, float]] = {
@@ -38,7 +38,8 @@ CONTACT_MARGIN = 0.01
 
 
 class LidarSpec(NamedTuple):
-    """A LIDAR that only sees entities whose name starts with ``sees``."""
+    """A LIDAR that only sees entities whose name starts with ``sees``: spheres that are
+    not agents (landmarks), read for every agent of the spec at once (``lidar.py``)."""
 
     n_rays: int
     max_range: float
@@ -62,6 +63,29 @@ def parse_config(config_cls: type[ScenarioConfig], kwargs: dict, scenario: str) 
         return config_cls(**kwargs)
     except ValidationError as err:
         raise ValueError(first_error(err, f"{scenario} scenario")) from None
+
+
+class LidarGroup(NamedTuple):
+    """The agents that carry one LIDAR spec and the spheres it sees (radii ``[S]``)."""
+
+    agents: list[Agent]
+    seen: list[Entity]
+    radii: Tensor
+
+
+def lidar_group(world: World, spec: LidarSpec) -> LidarGroup:
+    """The group of ``spec``; a spec that would see an agent or a non-sphere is refused,
+    because the batched readings treat every seen entity as a sphere nobody carries."""
+    agents = [agent for agent in world.agents if agent.lidar == spec]
+    seen = [e for e in world.entities if e.name.startswith(spec.sees)]
+    for entity in seen:
+        if isinstance(entity, Agent) or not isinstance(entity.shape, Sphere):
+            raise ValueError(
+                f"LIDAR sees={spec.sees!r} matches {entity.name!r}: LIDARs see only "
+                "spherical landmarks"
+            )
+    radii = torch.tensor([e.shape.radius for e in seen], device=world.device)
+    return LidarGroup(agents, seen, radii)
 
 
 class CommsScenario(BaseScenario, abc.ABC):
@@ -116,6 +140,9 @@ class CommsScenario(BaseScenario, abc.ABC):
         )
         self._roles: list[str] = []
         self.build(world)
+        specs = dict.fromkeys(agent.lidar for agent in world.agents)
+        self._lidar_groups = {spec: lidar_group(world, spec) for spec in specs}
+        self._lidar_cache: dict[LidarSpec, tuple[Tensor, Tensor]] = {}
         self._obs_width = 4 + max(agent.n_readings for agent in world.agents)
         self._rewards = torch.zeros(batch_dim, len(world.agents), device=device)
         return world
@@ -135,14 +162,6 @@ class CommsScenario(BaseScenario, abc.ABC):
             shape=Sphere(radius=AGENT_RADIUS),
             color=ROLE_COLORS[role],
             max_speed=max_speed,
-            sensors=[
-                Lidar(
-                    world,
-                    n_rays=lidar.n_rays,
-                    max_range=lidar.max_range,
-                    entity_filter=lambda entity: entity.name.startswith(lidar.sees),
-                )
-            ],
         )
         agent.role = role
         agent.index = len(world.agents)
@@ -238,10 +257,30 @@ class CommsScenario(BaseScenario, abc.ABC):
     def reward(self, agent: Agent) -> Tensor:
         return self._rewards[:, agent.index]
 
+    def lidar_readings(self, agent: Agent) -> Tensor:
+        """``agent``'s LIDAR readings ``[batch, n_rays]``. VMAS asks for each agent's
+        observation in turn; the first ask computes the readings of every agent with the
+        same LIDAR, and later asks reuse them while no agent or seen entity has moved."""
+        group = self._lidar_groups[agent.lidar]
+        entities = [*group.agents, *group.seen]
+        state = torch.cat([e.state.pos for e in entities] + [a.state.rot for a in group.agents], -1)
+        cached = self._lidar_cache.get(agent.lidar)
+        if cached is None or not torch.equal(cached[0], state):
+            origins = torch.stack([a.state.pos for a in group.agents], dim=1)
+            centres = [e.state.pos for e in group.seen]
+            readings = sphere_ray_distances(
+                origins,
+                ray_angles(agent.lidar.n_rays, torch.stack([a.state.rot for a in group.agents], 1)),
+                torch.stack(centres, dim=1) if centres else origins[:, :0],
+                group.radii,
+                agent.lidar.max_range,
+            )
+            cached = self._lidar_cache[agent.lidar] = (state, readings)
+        return cached[1][:, group.agents.index(agent)]
+
     def observation(self, agent: Agent) -> dict[str, Tensor]:
         pos, vel = agent.state.pos, agent.state.vel
-        readings = [sensor.measure() for sensor in agent.sensors]
-        obs = torch.cat([pos, vel, *readings], dim=-1)
+        obs = torch.cat([pos, vel, self.lidar_readings(agent)], dim=-1)
         padding = obs.new_zeros(obs.shape[0], self._obs_width - obs.shape[-1])
         return {"obs": torch.cat([obs, padding], dim=-1), "pos": pos, "vel": vel}
 
