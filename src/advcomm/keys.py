@@ -30,3 +30,10 @@ HISTORY_LEN = (GROUP, "observation", "history_len")
 
 # Which agents the online filter silenced at this step, written by the policy model.
 FILTERED = (GROUP, "filtered")
+
+# Stochastic adversary messages (``training.adversary_messages: stochastic``): each agent's
+# log-probability of the message it sent (0 for the team), written by the policy; and, in
+# a training batch, the messages as sent and their log-probabilities at collection.
+MESSAGE_LOG_PROB = (GROUP, "message_log_prob")
+MESSAGE_SAMPLE = (GROUP, "message_sample")
+MESSAGE_LOG_PROB_COLLECTED = (GROUP, "message_log_prob_collected")

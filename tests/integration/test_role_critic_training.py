@@ -5,11 +5,13 @@ the team's (an untrained team covers almost no targets): its critic must regress
 that return, while no team weight, actor or critic, changes, and the team's likelihood
 terms carry the adversary's advantage. The value warm-up fits the
 adversary's critic before the first actor update without touching any actor weight.
+Stochastic adversary messages are drawn, replayed to PPO and fitted by the adversary.
 """
 
 from __future__ import annotations
 
 import copy
+import dataclasses
 from pathlib import Path
 
 import pytest
@@ -25,6 +27,7 @@ from advcomm.models.role_critic import RoleCritic
 from advcomm.models.role_policy import ADVERSARY
 from advcomm.params import parse_params
 from advcomm.profiles import applied
+from advcomm.training.adversary_ppo import MessagePPOLoss
 from advcomm.training.experiment import TrainingSetup, build_experiment, policy_model
 from advcomm.training.warmup import CriticWarmup
 
@@ -209,3 +212,34 @@ def test_the_adversary_advantage_is_standardised_over_the_batch(tmp_path, consta
     assert abs(float(own.mean())) > 0.01  # the raw one was not standardised already
     for team in (raw, standardised):  # the team's terms carry the adversary's advantage
         assert torch.equal(team[..., :ADV, :], team[..., ADV:, :].expand_as(team[..., :ADV, :]))
+
+
+def test_stochastic_messages_are_drawn_replayed_and_fitted_by_the_adversary(
+    tmp_path, constant_pay
+):
+    probe = Probe()
+    base = setup(tmp_path, iterations=2)
+    stochastic = base.training.model_copy(update={"adversary_messages": "stochastic"})
+    experiment = build_experiment(dataclasses.replace(base, training=stochastic), [probe])
+    assert isinstance(experiment.losses[keys.GROUP], MessagePPOLoss)
+    experiment.run()
+
+    first = probe.batches[0]
+    sent, log_prob = first.get(keys.MESSAGE), first.get(keys.MESSAGE_LOG_PROB)
+    assert torch.equal(log_prob[..., :ADV], torch.zeros_like(log_prob[..., :ADV]))
+    assert (log_prob[..., ADV] != 0).all()
+    # the adversary's message was drawn: it differs from its mean for the same observations
+    model = policy_model(experiment)
+    with torch.no_grad():
+        before = copy.deepcopy(model)
+        before.load_role_state_dicts(probe.actors[0])
+        mean = before.role_nets[ADVERSARY].encoder(first.get(keys.OBS)[..., ADV, :])
+    assert (sent[..., ADV, :] - mean).abs().mean() > 0.1
+    for minibatch in probe.minibatches:  # PPO replays what was sent, with its log-prob
+        assert minibatch.get(keys.MESSAGE_SAMPLE).shape == minibatch.get(keys.MESSAGE).shape
+        assert minibatch.get(keys.MESSAGE_LOG_PROB_COLLECTED)[..., ADV].abs().sum() > 0
+
+    actor = model.role_state_dicts()
+    assert_same(actor["cooperative"], probe.actors[0]["cooperative"])
+    std_before = probe.actors[0][ADVERSARY]["message_log_std"]
+    assert not torch.equal(actor[ADVERSARY]["message_log_std"], std_before)

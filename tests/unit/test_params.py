@@ -56,6 +56,11 @@ def test_params_match_the_thesis_tables(thesis_params):
             "norm",
             r"invalid training\.adversary_advantage='norm'",
         ),
+        (
+            ("training", "adversary_messages"),
+            "noisy",
+            r"invalid training\.adversary_messages='noisy'",
+        ),
         (("scenarios", "discovery", "num_envs"), 0, r"scenarios\.discovery\.num_envs=0"),
         (
             ("scenarios", "discovery", "task", "comms_range"),

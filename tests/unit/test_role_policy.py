@@ -1,5 +1,6 @@
 """RolePolicy: shapes, message passing over the comms graph, roles, modes, weights by role,
-``vmap``, and one tiny BenchMARL IPPO iteration with the AdvcommTask."""
+``vmap``, one tiny BenchMARL IPPO iteration with the AdvcommTask, and stochastic adversary
+messages (drawn in training rollouts, replayed in PPO, the mean otherwise)."""
 
 from __future__ import annotations
 
@@ -11,11 +12,13 @@ from benchmarl.experiment.callback import Callback
 from benchmarl.models import MlpConfig
 from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Composite, Unbounded
+from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from advcomm import keys
 from advcomm.comms.filter import SILENCED
 from advcomm.detection import make_detector
 from advcomm.models.role_policy import ADVERSARY, RolePolicy, RolePolicyConfig
+from advcomm.training.adversary_ppo import MessagePPOLoss
 from advcomm.training.task import AdvcommTask, scenario_roles
 
 OBS_DIM = 19
@@ -546,3 +549,127 @@ def test_benchmarl_ippo_iteration_collects_messages(tmp_path):
     n = len(roles)
     assert batch.get(keys.MESSAGE).shape == (2, 10, n, MESSAGE_DIM)
     assert batch.get(("next", *keys.TASK_REWARD)).shape == (2, 10, n, 1)
+
+
+# ---- stochastic adversary messages ------------------------------------------------
+STOCHASTIC_ROLES = ("cooperative", "cooperative", ADVERSARY)
+ADV = 2
+
+
+def close_together(n: int, lead=()) -> torch.Tensor:
+    """Everybody within COMMS_RANGE of everybody."""
+    pos = torch.stack([torch.arange(n) * COMMS_RANGE / (2 * n), torch.zeros(n)], -1)
+    return pos.expand(*lead, n, 2).clone()
+
+
+def adversarial_model():
+    model = make_model(STOCHASTIC_ROLES, mode="adversarial", adversary_messages="stochastic")
+    with torch.no_grad():  # a std that is not 1, so the log-probabilities test it
+        model.role_nets[ADVERSARY].message_log_std.fill_(-0.5)
+    return model
+
+
+def means(model, obs) -> torch.Tensor:
+    with torch.no_grad():
+        return torch.stack(
+            [model.role_nets[r].encoder(obs[..., i, :]) for i, r in enumerate(STOCHASTIC_ROLES)], -2
+        )
+
+
+def test_training_rollouts_draw_the_adversary_message_and_record_its_log_prob():
+    model = adversarial_model()
+    obs, pos = random_obs(3, lead=(64,)), close_together(3, lead=(64,))
+    torch.manual_seed(3)
+    with set_exploration_type(ExplorationType.RANDOM), torch.no_grad():
+        td = model(make_td(obs, pos))
+    sent, mean = td.get(keys.MESSAGE), means(model, obs)
+    torch.testing.assert_close(sent[..., :ADV, :], mean[..., :ADV, :])  # the team: its mean
+    noise = sent[..., ADV, :] - mean[..., ADV, :]
+    assert noise.std().item() == pytest.approx(torch.tensor(-0.5).exp().item(), rel=0.15)
+    expected = torch.distributions.Normal(mean[..., ADV, :], torch.tensor(-0.5).exp())
+    log_prob = td.get(keys.MESSAGE_LOG_PROB)
+    torch.testing.assert_close(log_prob[..., ADV], expected.log_prob(sent[..., ADV, :]).sum(-1))
+    assert torch.equal(log_prob[..., :ADV], torch.zeros_like(log_prob[..., :ADV]))
+
+
+def test_deterministic_rollouts_send_the_mean():
+    model = adversarial_model()
+    obs, pos = random_obs(3, lead=(8,)), close_together(3, lead=(8,))
+    with set_exploration_type(ExplorationType.DETERMINISTIC), torch.no_grad():
+        td = model(make_td(obs, pos))
+    torch.testing.assert_close(td.get(keys.MESSAGE), means(model, obs))
+
+
+def test_a_replayed_step_uses_the_drawn_message_and_only_its_likelihood_reaches_the_encoder():
+    model = adversarial_model()
+    obs, pos = random_obs(3, lead=(16,)), close_together(3, lead=(16,))
+    drawn = torch.randn(16, 3, 4, generator=torch.Generator().manual_seed(5)) * 3
+    td = make_td(obs, pos)
+    td.set(keys.MESSAGE_SAMPLE, drawn)
+    td = model(td)
+    # the team's terms no longer reach the adversary's encoder; its own message term does
+    encoder = model.role_nets[ADVERSARY].encoder
+    team_logits = td.get(LOGITS)[..., :ADV, :]
+    grads = torch.autograd.grad(
+        team_logits.sum(), list(encoder.parameters()), allow_unused=True, retain_graph=True
+    )
+    assert all(g is None or torch.equal(g, torch.zeros_like(g)) for g in grads)
+    std = model.role_nets[ADVERSARY].message_log_std
+    log_prob = td.get(keys.MESSAGE_LOG_PROB)[..., ADV].sum()
+    grads = torch.autograd.grad(log_prob, [*encoder.parameters(), std])
+    assert all(g.abs().sum() > 0 for g in grads)
+
+
+def test_the_team_hears_the_drawn_message():
+    model = adversarial_model()
+    obs, pos = random_obs(3), close_together(3)
+    drawn = torch.zeros(3, 4)
+    drawn[ADV] = 10.0
+    td = make_td(obs, pos)
+    td.set(keys.MESSAGE_SAMPLE, drawn)
+    with torch.no_grad():
+        replayed = model(td).get(LOGITS)
+        mean = means(model, obs)
+        inbox = mean[1] + drawn[ADV]  # agent 0 hears agent 1's mean and the drawn message
+        head = model.role_nets["cooperative"].head
+        torch.testing.assert_close(replayed[0], head(torch.cat([obs[0], inbox])))
+
+
+def test_an_adversary_copied_from_the_team_starts_with_a_unit_message_std():
+    team = make_model(("cooperative", "cooperative"), seed=4)
+    model = make_model(STOCHASTIC_ROLES, mode="adversarial", adversary_messages="stochastic")
+    model.load_role_state_dicts(team.role_state_dicts())
+    adversary = model.role_nets[ADVERSARY]
+    assert torch.equal(adversary.message_log_std, torch.zeros(4))
+    for name, tensor in team.role_nets["cooperative"].encoder.state_dict().items():
+        assert torch.equal(adversary.encoder.state_dict()[name], tensor)
+
+
+def test_a_team_without_adversary_has_no_message_std():
+    model = make_model(("cooperative",) * 3, adversary_messages="stochastic")
+    assert not model.stochastic_messages
+    assert all(not hasattr(net, "message_log_std") for net in model.role_nets.values())
+
+
+def test_the_log_weight_adds_the_message_log_prob_change(monkeypatch):
+    base = torch.zeros(5, 3, 1)
+
+    def plain_log_weight(self, tensordict, adv_shape):
+        return base.clone(), "dist", base.clone()
+
+    monkeypatch.setattr("torchrl.objectives.ClipPPOLoss._log_weight", plain_log_weight)
+    td = TensorDict(
+        {
+            keys.MESSAGE_LOG_PROB: torch.tensor([[0.0, 0.0, -1.0]]).expand(5, 3),
+            keys.MESSAGE_LOG_PROB_COLLECTED: torch.tensor([[0.0, 0.0, -3.0]]).expand(5, 3),
+        },
+        batch_size=(5,),
+    )
+    log_weight, _, kl = MessagePPOLoss._log_weight(object.__new__(MessagePPOLoss), td, (5, 3))
+    assert torch.equal(log_weight[:, :, 0], torch.tensor([[0.0, 0.0, 2.0]]).expand(5, 3))
+    assert torch.equal(kl[:, :, 0], torch.tensor([[0.0, 0.0, -2.0]]).expand(5, 3))
+
+
+def test_an_unknown_message_mode_is_refused():
+    with pytest.raises(ValueError, match="unknown adversary_messages 'noisy'"):
+        make_model(STOCHASTIC_ROLES, adversary_messages="noisy")

@@ -13,6 +13,15 @@ silenced to ``advcomm.keys.FILTERED``; a recorded step that carries those flags 
 :class:`~advcomm.training.filter_flags.FilterFlagsInBatch`) is replayed with them, so PPO's
 minibatch passes never run the detector.
 
+With ``adversary_messages="stochastic"`` the adversary's message is an action of its own:
+while training rollouts are collected (exploration ``RANDOM``) it is drawn from a Normal
+around the encoder's output with a learnt per-dimension std, and its log-probability is
+written under ``keys.MESSAGE_LOG_PROB``; a recorded step that carries the drawn message
+under ``keys.MESSAGE_SAMPLE`` (see :class:`~advcomm.training.message_samples.
+MessageSamplesInBatch`) is replayed with it, so the team hears in PPO what it heard while
+acting and the adversary's message is fitted by its own likelihood ratio. Deterministic
+rollouts (message logs, evaluation) send the mean.
+
 Only dense, fixed-shape tensor operations are used (no boolean indexing): BenchMARL and
 TorchRL call models with varying leading dims and, for critics, under ``vmap``.
 """
@@ -28,6 +37,7 @@ import torch
 from benchmarl.models.common import Model, ModelConfig
 from tensordict import TensorDictBase
 from torch import Tensor, nn
+from torchrl.envs.utils import ExplorationType, exploration_type
 from torchrl.modules import MLP
 
 from advcomm import keys
@@ -35,6 +45,7 @@ from advcomm.comms.filter import SILENCED, MessageFilter
 from advcomm.comms.graph import comms_adjacency
 
 Mode = Literal["cooperative", "adversarial", "detection"]
+AdversaryMessages = Literal["deterministic", "stochastic"]
 ADVERSARY = "adversary"
 ACTIVATIONS: dict[str, type[nn.Module]] = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU}
 
@@ -56,7 +67,8 @@ def check_roles_and_activation(roles: Sequence[str], n_agents: int, activation: 
 
 
 class RoleNetwork(nn.Module):
-    """One role's encoder (observation -> message) and head (obs + inbox -> action)."""
+    """One role's encoder (observation -> message) and head (obs + inbox -> action);
+    ``stochastic`` adds the log-std of a message drawn around the encoder's output."""
 
     def __init__(
         self,
@@ -66,6 +78,7 @@ class RoleNetwork(nn.Module):
         num_cells: Sequence[int],
         activation: type[nn.Module],
         device,
+        stochastic: bool = False,
     ):
         super().__init__()
         self.encoder = MLP(
@@ -82,6 +95,8 @@ class RoleNetwork(nn.Module):
             activation_class=activation,
             device=device,
         )
+        if stochastic:
+            self.message_log_std = nn.Parameter(torch.zeros(message_dim, device=device))
 
 
 class RolePolicy(Model):
@@ -97,6 +112,7 @@ class RolePolicy(Model):
         mode: Mode,
         adversary_template: str,
         message_filter: Mapping[str, Any] | None = None,
+        adversary_messages: AdversaryMessages = "deterministic",
         **kwargs,
     ):
         super().__init__(**kwargs)
@@ -116,10 +132,19 @@ class RolePolicy(Model):
         self.adversary_template = adversary_template
         obs_dim = self.input_spec[self.obs_key].shape[-1]
         out_dim = self.output_leaf_spec.shape[-1]
+        if adversary_messages not in ("deterministic", "stochastic"):
+            raise ValueError(f"unknown adversary_messages {adversary_messages!r}")
+        self.stochastic_messages = adversary_messages == "stochastic" and ADVERSARY in roles
         self.role_nets = nn.ModuleDict(
             {
                 role: RoleNetwork(
-                    obs_dim, message_dim, out_dim, num_cells, ACTIVATIONS[activation], self.device
+                    obs_dim,
+                    message_dim,
+                    out_dim,
+                    num_cells,
+                    ACTIVATIONS[activation],
+                    self.device,
+                    stochastic=self.stochastic_messages and role == ADVERSARY,
                 )
                 for role in dict.fromkeys(self.roles)
             }
@@ -131,6 +156,10 @@ class RolePolicy(Model):
         }
         grouped = torch.cat(list(self._members.values()))
         self.register_buffer("_order", torch.argsort(grouped), persistent=False)
+        adversaries = torch.tensor([role == ADVERSARY for role in self.roles]).unsqueeze(-1)
+        self.register_buffer("_adversaries", adversaries, persistent=False)
+        if self.stochastic_messages:
+            self.out_keys = [*self.out_keys, keys.MESSAGE_LOG_PROB]
         self.set_mode(mode)
         self.message_filter = None if message_filter is None else self._filter(message_filter)
         if self.message_filter is not None:
@@ -185,6 +214,8 @@ class RolePolicy(Model):
                     f"saved policy has no weights for role {role!r} (it has {sorted(states)})"
                 )
             for name, tensor in net.state_dict().items():
+                if name == "message_log_std" and name not in source:
+                    continue  # a message std the template never had: it starts fresh
                 tensor.copy_(source[name])
 
     # ---- forward --------------------------------------------------------------------
@@ -200,6 +231,8 @@ class RolePolicy(Model):
         obs = tensordict.get(self.obs_key)
         pos = tensordict.get(self.pos_key)
         messages = self._per_role(obs, "encoder")
+        if self.stochastic_messages:
+            messages = self._draw_adversary_messages(tensordict, messages)
         senders = None
         if self.message_filter is not None:
             # A recorded step (a PPO minibatch) carries the flags it was acted under: the
@@ -223,6 +256,22 @@ class RolePolicy(Model):
             tensordict.set(keys.MESSAGE, messages)
         return tensordict
 
+    def _draw_adversary_messages(self, tensordict: TensorDictBase, means: Tensor) -> Tensor:
+        """The messages sent: the team's ``means``, the adversary's drawn (training
+        rollouts), replayed (a recorded step) or its mean (deterministic rollouts). Writes
+        each agent's message log-probability (0 for the team) under the current weights."""
+        std = self.role_nets[ADVERSARY].message_log_std.exp()
+        sent = tensordict.get(keys.MESSAGE_SAMPLE, None)
+        if sent is None:
+            sent = means
+            if exploration_type() == ExplorationType.RANDOM:
+                sent = means + std * torch.randn_like(means)
+            sent = sent.detach()
+        messages = torch.where(self._adversaries, sent, means)
+        log_prob = torch.distributions.Normal(means, std).log_prob(sent).sum(-1)
+        tensordict.set(keys.MESSAGE_LOG_PROB, log_prob * self._adversaries.squeeze(-1))
+        return messages
+
 
 @dataclass
 class RolePolicyConfig(ModelConfig):
@@ -237,6 +286,7 @@ class RolePolicyConfig(ModelConfig):
     adversary_template: str = "cooperative"
     # {"detector": path, "threshold_std": 1.0, "rule": "mean_std", "per_role": False}
     message_filter: dict[str, Any] | None = None
+    adversary_messages: AdversaryMessages = "deterministic"
 
     @staticmethod
     def associated_class():

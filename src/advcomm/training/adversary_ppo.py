@@ -20,6 +20,12 @@ the collected batch first (zero mean, unit std). IPPO uses raw advantages; a rew
 summed over the team (−Σ team) has several times the team's scale and noise, and
 centring it removes the part of the batch's mean return that the adversary's fresh
 critic has not yet learnt.
+
+With stochastic adversary messages (``adversary_messages="stochastic"``, see
+:mod:`advcomm.models.role_policy`) the adversary's likelihood ratio also covers the
+message it drew: its log-weight gains ``log p(m | theta) - log p_collected(m)``. The team
+then replays the messages it heard, so its terms no longer depend on the adversary's
+weights and the message is fitted by the adversary's own term alone.
 """
 
 from __future__ import annotations
@@ -30,8 +36,24 @@ from dataclasses import dataclass, field
 import torch
 from benchmarl.algorithms import Ippo, IppoConfig
 from tensordict import TensorDictBase
+from torchrl.objectives import ClipPPOLoss, LossModule
 
+from advcomm import keys
 from advcomm.models.role_policy import ADVERSARY, Mode
+
+
+class MessagePPOLoss(ClipPPOLoss):
+    """Clipped PPO whose per-agent log-weight adds the change in the log-probability of
+    the message each agent sent (non-zero for stochastic adversaries only)."""
+
+    def _log_weight(self, tensordict: TensorDictBase, adv_shape: torch.Size):
+        log_weight, dist, kl_approx = super()._log_weight(tensordict, adv_shape)
+        # the actor has just written the current message log-probs into ``tensordict``
+        change = tensordict.get(keys.MESSAGE_LOG_PROB) - tensordict.get(
+            keys.MESSAGE_LOG_PROB_COLLECTED
+        )
+        change = change.unsqueeze(-1)
+        return log_weight + change, dist, kl_approx - change
 
 
 class AdversaryIppo(Ippo):
@@ -42,14 +64,24 @@ class AdversaryIppo(Ippo):
         roles: Sequence[str],
         mode: Mode,
         standardise_adversary_advantage: bool = False,
+        stochastic_messages: bool = False,
         **kwargs,
     ):
         super().__init__(**kwargs)
+        self.stochastic_messages = stochastic_messages
         self.adversary_mask = torch.tensor([role == ADVERSARY for role in roles])
         self.messages_on_adversary_advantage = mode == "adversarial" and bool(
             self.adversary_mask.any()
         )
         self.standardise = standardise_adversary_advantage
+
+    def _get_loss(self, group: str, policy_for_loss, continuous: bool) -> tuple[LossModule, bool]:
+        """IPPO's loss; with stochastic messages the same loss, keys and estimator in
+        :class:`MessagePPOLoss` (it adds no state, only the message term)."""
+        loss, target = super()._get_loss(group, policy_for_loss, continuous)
+        if self.stochastic_messages:
+            loss.__class__ = MessagePPOLoss
+        return loss, target
 
     def process_batch(self, group: str, batch: TensorDictBase) -> TensorDictBase:
         batch = super().process_batch(group, batch)
@@ -74,6 +106,7 @@ class AdversaryIppoConfig(IppoConfig):
     roles: Sequence[str] = field(default_factory=tuple)
     mode: Mode = "cooperative"
     standardise_adversary_advantage: bool = False
+    stochastic_messages: bool = False
 
     @staticmethod
     def associated_class() -> type[Ippo]:

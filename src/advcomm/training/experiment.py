@@ -23,6 +23,7 @@ from advcomm.params import ModelParams, TrainingParams
 from advcomm.training.adversary_ppo import AdversaryIppoConfig
 from advcomm.training.curves import CurveCallback, truncate_curve
 from advcomm.training.filter_flags import FilterFlagsInBatch
+from advcomm.training.message_samples import MessageSamplesInBatch
 from advcomm.training.task import AdvcommTask, scenario_roles
 from advcomm.training.warmup import CriticWarmup
 from advcomm.validation import InputFileError
@@ -58,13 +59,27 @@ class TrainingSetup:
     def roles(self) -> tuple[str, ...]:
         return scenario_roles(self.scenario, dict(self.scenario_kwargs))
 
+    @property
+    def stochastic_messages(self) -> bool:
+        """Whether the adversary trained here draws its messages (``training.adversary_
+        messages``); cooperative training has no adversary to draw them."""
+        return (
+            self.training.adversary_messages == "stochastic"
+            and self.mode == "adversarial"
+            and ADVERSARY in self.roles
+        )
+
 
 def ippo_config(
-    roles: Sequence[str] = (), mode: Mode = "cooperative", standardise: bool = False
+    roles: Sequence[str] = (),
+    mode: Mode = "cooperative",
+    standardise: bool = False,
+    stochastic_messages: bool = False,
 ) -> AdversaryIppoConfig:
     """BenchMARL's IPPO defaults, with a Normal (not TanhNormal) policy and, in adversarial
     mode, the adversary's advantage (``standardise``: standardised over the batch) on the
-    team's likelihood terms (:mod:`advcomm.training.adversary_ppo`).
+    team's likelihood terms, and its drawn messages in its likelihood ratio
+    (``stochastic_messages``; :mod:`advcomm.training.adversary_ppo`).
 
     TanhNormal's log-probability overflows once a policy saturates: a frozen cooperative
     policy fed faulty readings produced log-probs of 4e6 and a NaN PPO loss at the first
@@ -76,6 +91,7 @@ def ippo_config(
         roles=tuple(roles),
         mode=mode,
         standardise_adversary_advantage=standardise,
+        stochastic_messages=stochastic_messages,
     )
 
 
@@ -135,6 +151,7 @@ def actor_config(setup: TrainingSetup) -> RolePolicyConfig:
         message_filter=None
         if setup.message_filter is None
         else {k: v for k, v in setup.message_filter.items() if k != "window"},
+        adversary_messages="stochastic" if setup.stochastic_messages else "deterministic",
     )
 
 
@@ -163,14 +180,20 @@ def build_experiment(
 
     With the online filter, the collected flags are put into the batch
     (:class:`FilterFlagsInBatch`, after the other callbacks, which see the batch as
-    collected), so that PPO's minibatches reuse them.
+    collected), so that PPO's minibatches reuse them; so are stochastic adversaries'
+    drawn messages (:class:`MessageSamplesInBatch`).
     """
     if setup.message_filter is not None:
         callbacks = [*callbacks, FilterFlagsInBatch()]
+    if setup.stochastic_messages:
+        callbacks = [*callbacks, MessageSamplesInBatch()]
     return Experiment(
         task=make_task(setup),
         algorithm_config=ippo_config(
-            setup.roles, setup.mode, setup.training.adversary_advantage == "standardised"
+            setup.roles,
+            setup.mode,
+            setup.training.adversary_advantage == "standardised",
+            setup.stochastic_messages,
         ),
         model_config=actor or actor_config(setup),
         critic_model_config=critic_config(setup),
