@@ -65,7 +65,7 @@ training:             # IPPO; Table B values, BenchMARL on-policy defaults other
   checkpoint_every: 10          # iterations
   adversary_critic: own         # "joint": its value reads every agent (tried: docs/decisions.md)
   adversary_advantage: raw      # "standardised": over each batch (tried: docs/decisions.md)
-  adversary_messages: deterministic  # "stochastic": drawn, own likelihood (docs/decisions.md)
+  adversary_messages: stochastic  # drawn while training, own likelihood (docs/decisions.md)
 
 schedule:             # one iteration = one full episode in each of num_envs envs
   cooperative_iterations: 1000

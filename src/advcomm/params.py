@@ -87,11 +87,12 @@ class TrainingParams(Section):
     # How an adversary's PPO is fitted, which the thesis leaves open (docs/decisions.md,
     # "Training"); cooperative training reads neither. "joint": the adversary's critic
     # reads every agent's observation; "standardised": its advantage is standardised
-    # over each collected batch; "stochastic": the adversary draws its message around its
-    # encoder's output while training, and the message is fitted by its own likelihood.
+    # over each collected batch. "stochastic" (the default, the only lever under which a
+    # disruptive curve rose): the adversary draws its message around its encoder's output
+    # while training, and the message is fitted by its own likelihood.
     adversary_critic: Literal["own", "joint"] = "own"
     adversary_advantage: Literal["raw", "standardised"] = "raw"
-    adversary_messages: Literal["deterministic", "stochastic"] = "deterministic"
+    adversary_messages: Literal["deterministic", "stochastic"] = "stochastic"
 
 
 class ScheduleParams(Section):

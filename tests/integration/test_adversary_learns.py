@@ -1,8 +1,9 @@
 """Adversary training optimises the adversary's rewritten reward (BenchMARL IPPO, tiny
 Discovery runs) through both of its channels: paid for its own speed to the right, a reward
 its actions decide, and paid for the *team's* speed to the right, a reward only its
-messages can move (the team is frozen), its training return rises far above its start
-within 20 iterations."""
+messages can move (the team is frozen, whether the messages are the encoder's output or
+drawn around it), its training return rises far above its start within 20 iterations (40
+for drawn messages)."""
 
 from __future__ import annotations
 
@@ -49,9 +50,15 @@ def paid_types(monkeypatch):
     monkeypatch.setitem(registry.AGENT_TYPES, "pays_for_team_going_right", PaysForTeamGoingRight)
 
 
-def trained_curve(tmp_path: Path, agent_type: str, **scenario_kwargs) -> pd.Series:
+def trained_curve(
+    tmp_path: Path,
+    agent_type: str,
+    messages: str = "stochastic",
+    iterations: int = 20,
+    **scenario_kwargs,
+) -> pd.Series:
     raw = applied(ROOT / "params.yaml", ROOT / "profiles" / "smoke.yaml")
-    raw["training"].update(n_minibatch_iters=8, minibatch_size=64)
+    raw["training"].update(n_minibatch_iters=8, minibatch_size=64, adversary_messages=messages)
     params = parse_params(raw)
     setup = TrainingSetup(
         scenario="discovery",
@@ -61,7 +68,7 @@ def trained_curve(tmp_path: Path, agent_type: str, **scenario_kwargs) -> pd.Seri
         num_envs=8,
         max_steps=32,
         agent_type=agent_type,
-        iterations=20,
+        iterations=iterations,
         mode="adversarial",
         model=params.model,
         training=params.training,
@@ -82,4 +89,16 @@ def test_adversary_training_raises_the_rewritten_return(tmp_path, paid_types):
 
 
 def test_adversary_messages_learn_to_steer_the_frozen_team(tmp_path, paid_types):
-    assert rose_far(trained_curve(tmp_path, "pays_for_team_going_right", comms_range=10.0))
+    """Deterministic messages learn through the team's likelihood terms."""
+    curve = trained_curve(tmp_path, "pays_for_team_going_right", "deterministic", comms_range=10.0)
+    assert rose_far(curve)
+
+
+def test_drawn_messages_learn_to_steer_the_frozen_team(tmp_path, paid_types):
+    """Drawn messages (``training.adversary_messages: stochastic``) learn through the
+    adversary's own likelihood term, a noisier estimate: in 40 iterations the team that
+    drifted left (a negative return) is steered right."""
+    curve = trained_curve(tmp_path, "pays_for_team_going_right", "stochastic", 40, comms_range=10.0)
+    first, last = curve.iloc[:5], curve.iloc[-5:]
+    assert first.mean() < 0 < last.mean()
+    assert last.mean() > first.mean() + 3 * first.std()
