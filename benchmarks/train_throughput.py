@@ -151,7 +151,7 @@ def main(argv: list[str] | None = None) -> None:
         runs = " ".join(f"{t:.2f}" for t in times)
         print(f"{name:<14} {median:>9.2f} {rates[name]:>10.0f}   {runs}")
     print(
-        f"ratio (ours / benchmarl gnn): {rates['ours'] / rates['benchmarl gnn']:.2f} (goal >= 0.95)"
+        f"ratio (ours / benchmarl gnn): {rates['ours'] / rates['benchmarl gnn']:.2f} (goal >= 1.2)"
     )
 
 
