@@ -67,9 +67,7 @@ def main(argv: list[str] | None = None) -> None:
     if args.threads:
         torch.set_num_threads(args.threads)
     scenario = SCENARIOS[args.scenario]()
-    env = vmas.make_env(
-        scenario=scenario, num_envs=args.num_envs, seed=args.seed, n_adversaries=1
-    )
+    env = vmas.make_env(scenario=scenario, num_envs=args.num_envs, seed=args.seed, n_adversaries=1)
     world = env.world
     times: dict[str, list[float]] = {"vmas per agent": [], "batched": [], "env step": []}
     for step in range(args.warmup + args.steps):

@@ -214,9 +214,7 @@ def test_the_adversary_advantage_is_standardised_over_the_batch(tmp_path, consta
         assert torch.equal(team[..., :ADV, :], team[..., ADV:, :].expand_as(team[..., :ADV, :]))
 
 
-def test_stochastic_messages_are_drawn_replayed_and_fitted_by_the_adversary(
-    tmp_path, constant_pay
-):
+def test_stochastic_messages_are_drawn_replayed_and_fitted_by_the_adversary(tmp_path, constant_pay):
     probe = Probe()
     base = setup(tmp_path, iterations=2)
     stochastic = base.training.model_copy(update={"adversary_messages": "stochastic"})
