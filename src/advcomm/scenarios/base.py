@@ -88,6 +88,10 @@ def lidar_group(world: World, spec: LidarSpec) -> LidarGroup:
     return LidarGroup(agents, seen, radii)
 
 
+def same_tensor(a: Tensor | None, b: Tensor | None) -> bool:
+    return a is b or (a is not None and b is not None and torch.equal(a, b))
+
+
 class CommsScenario(BaseScenario, abc.ABC):
     """A VMAS scenario whose agents communicate within ``comms_range`` and carry a role."""
 
@@ -142,7 +146,7 @@ class CommsScenario(BaseScenario, abc.ABC):
         self.build(world)
         specs = dict.fromkeys(agent.lidar for agent in world.agents)
         self._lidar_groups = {spec: lidar_group(world, spec) for spec in specs}
-        self._lidar_cache: dict[LidarSpec, tuple[Tensor, Tensor]] = {}
+        self._lidar_cache: dict[LidarSpec, tuple[tuple, Tensor]] = {}
         self._obs_width = 4 + max(agent.n_readings for agent in world.agents)
         self._rewards = torch.zeros(batch_dim, len(world.agents), device=device)
         return world
@@ -262,16 +266,16 @@ class CommsScenario(BaseScenario, abc.ABC):
         observation in turn; the first ask computes the readings of every agent with the
         same LIDAR, and later asks reuse them while no agent or seen entity has moved."""
         group = self._lidar_groups[agent.lidar]
-        entities = [*group.agents, *group.seen]
-        state = torch.cat([e.state.pos for e in entities] + [a.state.rot for a in group.agents], -1)
+        origins = torch.stack([a.state.pos for a in group.agents], dim=1)
+        rotations = torch.stack([a.state.rot for a in group.agents], dim=1)
+        centres = torch.stack([e.state.pos for e in group.seen], dim=1) if group.seen else None
         cached = self._lidar_cache.get(agent.lidar)
-        if cached is None or not torch.equal(cached[0], state):
-            origins = torch.stack([a.state.pos for a in group.agents], dim=1)
-            centres = [e.state.pos for e in group.seen]
+        state = (origins, rotations, centres)
+        if cached is None or not all(map(same_tensor, cached[0], state)):
             readings = sphere_ray_distances(
                 origins,
-                ray_angles(agent.lidar.n_rays, torch.stack([a.state.rot for a in group.agents], 1)),
-                torch.stack(centres, dim=1) if centres else origins[:, :0],
+                ray_angles(agent.lidar.n_rays, rotations),
+                origins[:, :0] if centres is None else centres,
                 group.radii,
                 agent.lidar.max_range,
             )

@@ -46,6 +46,6 @@ def sphere_ray_distances(
     across_sq = offset.square().sum(-1).unsqueeze(2) - along.square()
     inside_sq = radii.square() - across_sq
     hit = (inside_sq > 0) & (along > 0)
-    dist = along.abs() - inside_sq.clamp_min(1e-16).sqrt()
+    dist = along - inside_sq.clamp_min(1e-16).sqrt()  # used only where along > 0
     dist = torch.where(hit, dist, torch.full_like(dist, max_range))
     return dist.amin(-1).clamp_max(max_range)
