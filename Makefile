@@ -34,8 +34,8 @@ test: lint ## lint, then the test suite (unit, integration, smoke end-to-end)
 reproduce: $(STAMP) ## rebuild every result with `dvc repro` (params.yaml, thesis profile)
 	$(VENV)/bin/dvc repro
 
-reproduce-cpu: $(STAMP) ## the whole DAG on profiles/cpu.yaml in ./cpu-run (3 seeds, two at a time on 2 CPU cores); results to docs/results/cpu/
-	tools/reproduce_cpu.sh
+reproduce-cpu: $(STAMP) ## the whole DAG on profiles/cpu.yaml in ./cpu-run (3 seeds, two at a time on 2 CPU cores); results to docs/results/cpu/; RESUME=1 goes on with the copy's own code
+	tools/reproduce_cpu.sh $(if $(RESUME),--resume)
 
 smoke: $(STAMP) ## the whole DAG on the smoke profile, in a throw-away copy
 	tools/smoke.sh

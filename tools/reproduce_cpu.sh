@@ -2,18 +2,50 @@
 # make reproduce-cpu: the whole DAG on profiles/cpu.yaml in a scratch copy (./cpu-run),
 # timed; its reports/ (REPORT.md, tables, figures, animations) are then copied to
 # docs/results/cpu/ with RUN.md: the commit, the machine and the measured wall time.
-# Usage: tools/reproduce_cpu.sh [DEST]
+#
+# A run that was killed (a machine shut down, a session that ended) goes on where it
+# stopped: DVC skips finished stages, a stage skips finished seeds and training resumes
+# from its last checkpoint, but only for the code that wrote them. --resume (make
+# reproduce-cpu RESUME=1) goes on with the copy's own code instead of copying this
+# checkout into it again. The wall time is summed over every sitting of `dvc repro` on
+# the copy's current commit: each sitting records its start and, every 30 s, the time it
+# was last seen alive (.dvc/tmp/reproduce-wall/), so a sitting that was killed counts up
+# to its last heartbeat; the time between sittings does not count.
+# Usage: tools/reproduce_cpu.sh [--resume] [DEST]  (REPRODUCE_CPU_OUT: where results go)
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
+resume=false
+if [ "${1:-}" = "--resume" ]; then
+  resume=true
+  shift
+fi
 dest="${1:-$root/cpu-run}"
-"$root/tools/scratch_copy.sh" "$dest" profiles/cpu.yaml
+if $resume; then
+  if [ ! -d "$dest/.git" ]; then
+    echo "reproduce-cpu --resume: $dest holds no run to resume" >&2
+    exit 2
+  fi
+else
+  "$root/tools/scratch_copy.sh" "$dest" profiles/cpu.yaml
+fi
 cd "$dest"
 export MLFLOW_TRACKING_URI="sqlite:///$dest/mlflow.db"
 export PYTHONPATH="$dest/src"  # the copy's code, not the editable install's checkout
+commit="$(git rev-parse HEAD)"
+sittings=".dvc/tmp/reproduce-wall"
+mkdir -p "$sittings"
 start=$(date +%s)
+sitting="$sittings/$start"
+heartbeat() { echo "$commit $start $(date +%s)" > "$sitting.tmp" && mv "$sitting.tmp" "$sitting"; }
+heartbeat
+(while sleep 30; do heartbeat; done) > /dev/null 2>&1 &
+beating=$!
+trap 'kill "$beating" 2>/dev/null || true' EXIT
 dvc repro
-wall=$(( $(date +%s) - start ))
-out="$root/docs/results/cpu"
+kill "$beating"
+heartbeat
+read -r wall count < <(awk -v c="$commit" '$1 == c { s += $3 - $2; n++ } END { print s + 0, n + 0 }' "$sittings"/*[0-9])
+out="${REPRODUCE_CPU_OUT:-$root/docs/results/cpu}"  # tests send it elsewhere
 rm -rf "$out"
 mkdir -p "$out"
 cp -r reports/. "$out/"
@@ -35,10 +67,11 @@ cat > "$out/RUN.md" <<RUN
 - finished: $(date -u '+%Y-%m-%d %H:%M UTC')
 - machine: $(nproc) CPU cores ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)),
   $(free -g | awk '/^Mem:/ {print $2}') GiB memory, no GPU
-- wall time: $(( wall / 60 )) min $(( wall % 60 )) s for \`dvc repro\`
-  (the scratch copy and install not included)
+- wall time: $(( wall / 60 )) min $(( wall % 60 )) s for \`dvc repro\` in $count sitting(s)
+  (a run that is killed goes on where it stopped; the time between sittings, the scratch
+  copy and the install are not included)
 
 Everything here is the pipeline's output, copied by the script, never edited by hand.
 \`curves/\` holds the training curves (\`data/<scenario>/**/curve.csv\`).
 RUN
-echo "cpu reproduction finished in $dest (${wall} s); results in $out"
+echo "cpu reproduction finished in $dest (${wall} s in $count sitting(s)); results in $out"

@@ -1,0 +1,89 @@
+"""tools/reproduce_cpu.sh: a killed run goes on, and its wall time sums every sitting.
+
+A stand-in ``dvc`` on PATH plays the DAG (it writes a report), so the script's own logic
+(resume, the sittings' bookkeeping, RUN.md) runs for real in seconds.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import stat
+import subprocess
+import sys
+from pathlib import Path
+
+SCRIPT = Path(__file__).resolve().parents[2] / "tools" / "reproduce_cpu.sh"
+
+
+def run_script(tmp_path: Path, *args: str) -> subprocess.CompletedProcess:
+    fake_bin = tmp_path / "bin"
+    fake_bin.mkdir(exist_ok=True)
+    dvc = fake_bin / "dvc"
+    dvc.write_text("#!/usr/bin/env bash\nmkdir -p reports && echo report > reports/REPORT.md\n")
+    dvc.chmod(dvc.stat().st_mode | stat.S_IEXEC)
+    env = {
+        **os.environ,
+        "PATH": f"{fake_bin}:{Path(sys.executable).parent}:{os.environ['PATH']}",
+        "REPRODUCE_CPU_OUT": str(tmp_path / "results"),
+    }
+    return subprocess.run(
+        ["bash", str(SCRIPT), *args], env=env, capture_output=True, text=True, timeout=60
+    )
+
+
+def make_run(dest: Path) -> str:
+    """A copy that a killed sitting left: a git repository with params and a data folder."""
+    dest.mkdir()
+    (dest / "params.yaml").write_text("seeds: [0, 1, 2]\nparallel: {workers: 2}\n")
+    (dest / "data" / "vip" / "coop").mkdir(parents=True)
+    (dest / "data" / "vip" / "coop" / "curve.csv").write_text("iteration\n1\n")
+    git = ["git", "-C", str(dest), "-c", "user.name=t", "-c", "user.email=t@localhost"]
+    subprocess.run(["git", "init", "-q", str(dest)], check=True)
+    subprocess.run([*git, "add", "-A"], check=True)
+    subprocess.run([*git, "commit", "-qm", "run"], check=True)
+    return subprocess.run(
+        [*git, "rev-parse", "HEAD"], check=True, capture_output=True, text=True
+    ).stdout.strip()
+
+
+def test_resume_sums_the_sittings_of_the_copys_commit(tmp_path: Path) -> None:
+    dest = tmp_path / "cpu-run"
+    commit = make_run(dest)
+    sittings = dest / ".dvc" / "tmp" / "reproduce-wall"
+    sittings.mkdir(parents=True)
+    (sittings / "1000").write_text(f"{commit} 1000 1600\n")  # killed after 10 min
+    (sittings / "500").write_text(f"{'0' * 40} 500 9500\n")  # older code: not counted
+
+    done = run_script(tmp_path, "--resume", str(dest))
+
+    assert done.returncode == 0, done.stderr
+    run_md = (tmp_path / "results" / "RUN.md").read_text()
+    minutes = re.search(r"wall time: (\d+) min (\d+) s for `dvc repro` in 2 sitting", run_md)
+    assert minutes is not None, run_md
+    assert int(minutes[1]) == 10  # this sitting took seconds; the older commit's 2.5 h is out
+    assert (tmp_path / "results" / "REPORT.md").read_text() == "report\n"
+    assert (tmp_path / "results" / "curves" / "vip" / "coop" / "curve.csv").exists()
+    assert len(list(sittings.glob("[0-9]*"))) == 3  # the new sitting was recorded
+
+
+def test_resume_without_a_run_is_refused(tmp_path: Path) -> None:
+    missing = tmp_path / "nothing-here"
+
+    refused = run_script(tmp_path, "--resume", str(missing))
+
+    assert refused.returncode == 2
+    assert refused.stderr.strip() == f"reproduce-cpu --resume: {missing} holds no run to resume"
+    assert not (tmp_path / "results").exists()
+
+
+def test_resume_leaves_the_copys_code_alone(tmp_path: Path) -> None:
+    dest = tmp_path / "cpu-run"
+    commit = make_run(dest)
+
+    assert run_script(tmp_path, "--resume", str(dest)).returncode == 0
+
+    head = subprocess.run(
+        ["git", "-C", str(dest), "rev-parse", "HEAD"], capture_output=True, text=True
+    ).stdout.strip()
+    assert head == commit  # nothing of this checkout was copied in or committed
