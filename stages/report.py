@@ -17,7 +17,6 @@ import numpy as np
 import pandas as pd
 
 from advcomm.cli import InputError, run, stage_args, stage_parser
-from advcomm.devices import resolve_device
 from advcomm.report import verdicts
 from advcomm.report.document import agreement_table, report_markdown
 from advcomm.report.figures import curve_path, plot_figure
@@ -188,6 +187,11 @@ def adversary_learning(
     return found
 
 
+def training_devices(runs: list) -> str:
+    """The devices the training runs behind the outputs ran on (their ``device`` tag)."""
+    return ", ".join(sorted({r.data.tags["device"] for r in runs if "device" in r.data.tags}))
+
+
 def stage_runs(uri: str) -> list:
     """The newest finished run of each stage execution (those behind today's outputs),
     oldest first; the report's own run is still running and is left out."""
@@ -257,7 +261,7 @@ def main() -> None:
         "profile": first_line.removeprefix("# ").split(" applied")[0]
         if "applied onto" in first_line
         else "thesis (params.yaml)",
-        "device": resolve_device(params.device),
+        "training device": training_devices(children) or params.device,
         "seeds pooled": ", ".join(map(str, seeds)),
     }
     times = {r.info.run_name: (r.info.end_time - r.info.start_time) / 1000 for r in children}

@@ -11,7 +11,7 @@ import vmas
 from tqdm import trange
 
 from advcomm.scenarios import scenario_class
-from advcomm.scenarios.base import ScenarioConfig
+from advcomm.scenarios.cards import ScenarioConfig
 
 
 def random_policy_returns(

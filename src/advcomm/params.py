@@ -23,6 +23,7 @@ from pydantic import (
 )
 
 from advcomm.registries import AGENT_TYPES, DETECTORS, SCENARIOS, LazyRegistry
+from advcomm.scenarios.registry import scenario_card
 from advcomm.validation import first_error
 
 
@@ -238,7 +239,7 @@ class Params(Section):
 
     def scenario_config(self, name: str, **overrides: Any):
         """The validated scenario kwargs of ``name``, with stage-specific overrides."""
-        return SCENARIOS[name].Config(**{**self.scenarios[name].task, **overrides})
+        return scenario_card(name).Config(**{**self.scenarios[name].task, **overrides})
 
 
 def parse_params(raw: Any) -> Params:
@@ -255,7 +256,7 @@ def parse_params(raw: Any) -> Params:
                 f"params: unknown scenario scenarios.{name}; known: {', '.join(sorted(SCENARIOS))}"
             )
         try:
-            SCENARIOS[name].Config(**section.task)
+            scenario_card(name).Config(**section.task)
         except ValidationError as err:
             raise ParamsError(first_error(err, "params", ("scenarios", name, "task"))) from None
     return params

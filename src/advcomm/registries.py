@@ -93,6 +93,18 @@ SCENARIOS = LazyRegistry(
     attribute="Scenario",
 )
 
+# Each built-in scenario's card (its Config and names) in a module free of torch and VMAS,
+# for the stages that only validate params or name rows (advcomm.scenarios.cards).
+SCENARIO_CARDS = LazyRegistry(
+    "scenario card",
+    {
+        "discovery": "advcomm.scenarios.cards.discovery:Card",
+        "vip": "advcomm.scenarios.cards.vip:Card",
+    },
+    package="advcomm.scenarios.cards",
+    attribute="Card",
+)
+
 AGENT_TYPES = LazyRegistry(
     "agent type",
     {

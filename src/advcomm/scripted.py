@@ -19,7 +19,7 @@ import vmas
 from torch import Tensor
 
 from advcomm.scenarios import vip
-from advcomm.scenarios.base import AGENT_RADIUS, CONTACT_MARGIN
+from advcomm.scenarios.cards import AGENT_RADIUS, CONTACT_MARGIN
 
 Policy = Callable[[vip.Scenario], list[Tensor]]
 

@@ -7,7 +7,7 @@ import math
 import pytest
 import torch
 
-from advcomm.scenarios.base import AGENT_RADIUS
+from advcomm.scenarios.cards import AGENT_RADIUS
 from advcomm.scenarios.discovery import nearest_capturers
 
 COEFF = 10.0  # default covering_rew_coeff

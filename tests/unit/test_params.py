@@ -11,6 +11,7 @@ import yaml
 from advcomm.params import ParamsError, parse_params
 
 ROOT = Path(__file__).resolve().parents[2]
+PARAMS_FILE = str(ROOT / "params.yaml")
 
 
 @pytest.fixture(scope="module")
@@ -121,11 +122,17 @@ def test_names_are_checked_against_the_registries_when_validating(thesis_params)
 
 def test_table_and_report_stages_import_no_simulator_or_learning_stack():
     """Stages that only read and write tables start at once: no torch, VMAS, TorchRL or
-    PyGOD behind params validation, the table builders or the report."""
+    PyGOD behind params validation (which checks every scenario's kwargs), the table
+    builders, the statistics' row names or the report."""
     script = (
         "import sys\n"
         "import advcomm.cli, advcomm.evaluation.tables, advcomm.stats.tables\n"
         "import advcomm.report.tables, advcomm.report.verdicts, advcomm.devices\n"
+        "import advcomm.stats.message_rows\n"
+        f"params = advcomm.cli.load_params(__import__('pathlib').Path({PARAMS_FILE!r}))\n"
+        "assert params.scenario_config('vip').n_agents == 3\n"
+        "card = advcomm.stats.message_rows.scenario_card('vip')\n"
+        "assert (card.display_title(), card.role_title('vip')) == ('VIP', 'VIP')\n"
         "heavy = ('torch', 'vmas', 'torchrl', 'pygod', 'benchmarl', 'tensordict')\n"
         "print(','.join(m for m in heavy if m in sys.modules))\n"
     )

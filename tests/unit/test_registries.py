@@ -43,3 +43,30 @@ def test_modules_without_their_own_class_and_bad_names_are_not_plugins(plugins):
 
 def test_registered_entries_still_resolve_lazily(plugins):
     assert plugins["zscore"] is json.loads
+
+
+@pytest.mark.parametrize("name", ["discovery", "vip"])
+def test_a_built_in_scenarios_card_is_the_one_its_class_inherits(name):
+    """Params validation reads the card; the environment is built from the class: both
+    must hold the same Config and names."""
+    from advcomm.scenarios import scenario_card, scenario_class
+
+    card, cls = scenario_card(name), scenario_class(name)
+    assert issubclass(cls, card)
+    assert (cls.Config, cls.name, cls.adversary_template) == (
+        card.Config,
+        name,
+        card.adversary_template,
+    )
+
+
+def test_a_scenario_without_a_card_is_its_own_card():
+    from advcomm.registries import SCENARIOS
+    from advcomm.scenarios import scenario_card
+
+    discovery = SCENARIOS["discovery"]
+    SCENARIOS["twin"] = discovery
+    try:
+        assert scenario_card("twin") is discovery
+    finally:
+        SCENARIOS.pop("twin")

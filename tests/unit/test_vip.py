@@ -7,7 +7,7 @@ import math
 import pytest
 import torch
 
-from advcomm.scenarios.base import AGENT_RADIUS, CONTACT_MARGIN
+from advcomm.scenarios.cards import AGENT_RADIUS, CONTACT_MARGIN
 from advcomm.scenarios.vip import home_on
 
 DT = 0.1  # VMAS World default, which the scenario keeps

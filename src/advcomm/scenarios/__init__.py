@@ -4,6 +4,6 @@ Each scenario is one file defining ``Scenario`` (a ``vmas.simulator.scenario.Bas
 and its ``Config`` (a pydantic model of the scenario's keyword arguments).
 """
 
-from advcomm.scenarios.registry import SCENARIOS, scenario_class
+from advcomm.scenarios.registry import SCENARIOS, scenario_card, scenario_class
 
-__all__ = ["SCENARIOS", "scenario_class"]
+__all__ = ["SCENARIOS", "scenario_card", "scenario_class"]

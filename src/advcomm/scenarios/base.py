@@ -10,17 +10,18 @@ from __future__ import annotations
 
 import abc
 import re
-from collections.abc import Callable, Mapping
-from typing import ClassVar, NamedTuple
+from collections.abc import Callable
+from typing import NamedTuple
 
 import torch
-from pydantic import BaseModel, ConfigDict, NonNegativeInt, PositiveFloat, ValidationError
+from pydantic import ValidationError
 from torch import Tensor
 from vmas.simulator.core import Agent, Entity, Landmark, Sphere, World
 from vmas.simulator.scenario import BaseScenario
 from vmas.simulator.utils import Color, ScenarioUtils
 
 from advcomm.roles import ADVERSARY, COOPERATIVE, REGULAR, VIP
+from advcomm.scenarios.cards import AGENT_RADIUS, ScenarioCard, ScenarioConfig
 from advcomm.scenarios.lidar import ray_angles, sphere_ray_distances
 from advcomm.validation import first_error
 
@@ -31,11 +32,6 @@ ROLE_COLORS: dict[str, tuple[float, float, float]] = {
     ADVERSARY: Color.RED.value,
 }
 
-AGENT_RADIUS = 0.05
-# Entities are "in contact" within the sum of their radii plus this margin: VMAS's
-# collision force keeps colliding bodies near that distance, never inside it.
-CONTACT_MARGIN = 0.01
-
 
 class LidarSpec(NamedTuple):
     """A LIDAR that only sees entities whose name starts with ``sees``: spheres that are
@@ -44,17 +40,6 @@ class LidarSpec(NamedTuple):
     n_rays: int
     max_range: float
     sees: str
-
-
-class ScenarioConfig(BaseModel):
-    """Keyword arguments every scenario takes. Unknown keys are errors, not ignored."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-    n_adversaries: NonNegativeInt = 0
-    comms_range: PositiveFloat
-    world_semidim: PositiveFloat = 1.0
-    min_dist_between_entities: PositiveFloat = 0.2
 
 
 def parse_config(config_cls: type[ScenarioConfig], kwargs: dict, scenario: str) -> ScenarioConfig:
@@ -92,25 +77,9 @@ def same_tensor(a: Tensor | None, b: Tensor | None) -> bool:
     return a is b or (a is not None and b is not None and torch.equal(a, b))
 
 
-class CommsScenario(BaseScenario, abc.ABC):
-    """A VMAS scenario whose agents communicate within ``comms_range`` and carry a role."""
-
-    Config: ClassVar[type[ScenarioConfig]]
-    name: ClassVar[str]
-    # The team role whose body, sensors and (at the start of adversary training) policy
-    # an adversary takes over: it passes for one of them.
-    adversary_template: ClassVar[str] = COOPERATIVE
-    # How reports name the scenario and its team roles ("<role title> messages" rows).
-    title: ClassVar[str | None] = None
-    role_titles: ClassVar[Mapping[str, str]] = {}
-
-    @classmethod
-    def display_title(cls) -> str:
-        return cls.title or cls.name.replace("_", " ").title()
-
-    @classmethod
-    def role_title(cls, role: str) -> str:
-        return cls.role_titles.get(role, role.replace("_", " ").capitalize())
+class CommsScenario(BaseScenario, ScenarioCard, abc.ABC):
+    """A VMAS scenario whose agents communicate within ``comms_range`` and carry a role;
+    its card (config model, names) comes first in a concrete scenario's bases."""
 
     # ---- what subclasses implement -------------------------------------------------
     @abc.abstractmethod

@@ -9,49 +9,18 @@ within ``covering_range`` of it; only the ``agents_per_target`` nearest of those
 from __future__ import annotations
 
 import torch
-from pydantic import PositiveFloat, PositiveInt, model_validator
 from torch import Tensor
 from vmas.simulator.core import Agent, World
 from vmas.simulator.utils import Color, ScenarioUtils
 
-from advcomm.scenarios.base import (
-    AGENT_RADIUS,
-    CommsScenario,
-    LidarSpec,
-    ScenarioConfig,
-    zero_at,
-)
+from advcomm.scenarios.base import AGENT_RADIUS, CommsScenario, LidarSpec, zero_at
+from advcomm.scenarios.cards.discovery import Card, Config
+
+__all__ = ["Config", "Scenario"]  # Config: the card's, where it always was
 
 
-class Config(ScenarioConfig):
-    """Table B.1 defaults; ``covering_range`` is VMAS Discovery's own default."""
-
-    n_agents: PositiveInt = 5
-    n_targets: PositiveInt = 10
-    agents_per_target: PositiveInt = 2
-    lidar_range: PositiveFloat = 0.35
-    n_lidar_rays: PositiveInt = 15
-    comms_range: PositiveFloat = 0.35
-    covering_range: PositiveFloat = 0.25
-    covering_rew_coeff: float = 10.0
-    shared_reward: bool = False
-
-    @model_validator(mode="after")
-    def _enough_agents(self) -> Config:
-        total = self.n_agents + self.n_adversaries
-        if self.agents_per_target > total:
-            raise ValueError(
-                f"invalid agents_per_target={self.agents_per_target} "
-                f"(more than the {total} agents in the scenario)"
-            )
-        return self
-
-
-class Scenario(CommsScenario):
+class Scenario(Card, CommsScenario):
     """Cooperative agents ``agent_<i>`` then adversaries ``adversary_<i>``, same sensors."""
-
-    Config = Config
-    name = "discovery"
 
     def build(self, world: World) -> None:
         cfg = self.config

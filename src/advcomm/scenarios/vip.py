@@ -22,84 +22,28 @@ resolved once per step, in this order:
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from typing import ClassVar
-
 import torch
-from pydantic import (
-    NonNegativeFloat,
-    NonNegativeInt,
-    PositiveFloat,
-    PositiveInt,
-    model_validator,
-)
 from torch import Tensor
 from vmas.simulator.core import Agent, World
 from vmas.simulator.utils import Color
 
+from advcomm.roles import VIP
 from advcomm.scenarios.base import (
-    AGENT_RADIUS,
-    CONTACT_MARGIN,
-    REGULAR,
-    VIP,
     CommsScenario,
     LidarSpec,
-    ScenarioConfig,
     place,
     random_points_in_ring,
     random_points_on_circle,
     zero_at,
 )
+from advcomm.scenarios.cards import AGENT_RADIUS, CONTACT_MARGIN
+from advcomm.scenarios.cards.vip import Card, Config
+
+__all__ = ["Config", "Scenario"]  # Config: the card's, where it always was
 
 
-class Config(ScenarioConfig):
-    """Table B.2 defaults, but for the projectile spawn radius and where shields start:
-    Table B.2's ``projectile_radius`` of 0.2 read as the spawn radius leaves even a team
-    with true positions losing (docs/decisions.md, "VIP readings"), so the default spawn
-    circle has radius 1.0 and regular agents start ``shield_start_radius`` from the VIP
-    (None: anywhere in the world, like the VIP). ``vip_target_reward`` and the entity
-    sizes are not in the thesis; docs/decisions.md records the chosen values."""
-
-    n_agents: NonNegativeInt = 3
-    n_projectiles: NonNegativeInt = 5
-    n_vip_targets: NonNegativeInt = 4
-    vip_lidar_range: PositiveFloat = 1.0
-    lidar_range: PositiveFloat = 0.65
-    vip_n_rays: PositiveInt = 15
-    regular_n_rays: PositiveInt = 15
-    comms_range: PositiveFloat = 0.65
-    vip_penalty: float = -5.0
-    projectile_speed: PositiveFloat = 0.08
-    vip_agent_speed: PositiveFloat = 0.055
-    agents_speed: PositiveFloat = 0.1
-    vip_target_radius: PositiveFloat = 0.2
-    projectile_radius: PositiveFloat = 1.0
-    projectile_max_reward: NonNegativeFloat = 10.0
-    vip_target_reward: float = 5.0
-    projectile_size: PositiveFloat = 0.03
-    vip_target_size: PositiveFloat = 0.05
-    shield_start_radius: PositiveFloat | None = 0.15
-    shared_reward: bool = False
-
-    @model_validator(mode="after")
-    def _targets_spawn_out_of_reach(self) -> Config:
-        contact = AGENT_RADIUS + self.vip_target_size + CONTACT_MARGIN
-        if self.vip_target_radius <= contact:
-            raise ValueError(
-                f"invalid vip_target_radius={self.vip_target_radius} (must exceed the "
-                f"VIP's contact distance {contact:.2f}, or targets spawn already captured)"
-            )
-        return self
-
-
-class Scenario(CommsScenario):
+class Scenario(Card, CommsScenario):
     """The VIP task; agent 0 is the VIP."""
-
-    Config = Config
-    name = "vip"
-    adversary_template = REGULAR
-    title = "VIP"
-    role_titles: ClassVar[Mapping[str, str]] = {VIP: "VIP"}
 
     def build(self, world: World) -> None:
         cfg = self.config

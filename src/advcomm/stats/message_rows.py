@@ -17,7 +17,7 @@ import pandas as pd
 from advcomm.evaluation.roles import type_label
 from advcomm.messages import MessageLog
 from advcomm.roles import ADVERSARY, COOPERATIVE
-from advcomm.scenarios import scenario_class
+from advcomm.scenarios import scenario_card
 from advcomm.stats.tables import (
     coherence_decay,
     episode_statistics,
@@ -28,7 +28,7 @@ from advcomm.stats.tables import (
 
 def team_rows(scenario: str, log: MessageLog) -> list[tuple[str, str]]:
     """(label, role) of each team role in the cooperative log, in order of appearance."""
-    cls = scenario_class(scenario)
+    cls = scenario_card(scenario)
     roles = dict.fromkeys(r for r in log.roles if r != ADVERSARY)
     return [(f"{cls.role_title(role)} messages", role) for role in roles]
 
@@ -71,7 +71,7 @@ def message_statistics(
 def team_summary(scenario: str, logs: Mapping[str, MessageLog]) -> dict:
     """What the report checks a scenario's numbers against: its title, the team rows (H1)
     and the row an adversary impersonates (H2, H5)."""
-    cls = scenario_class(scenario)
+    cls = scenario_card(scenario)
     rows = team_rows(scenario, logs[COOPERATIVE])
     return {
         "scenario": scenario,

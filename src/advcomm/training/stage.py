@@ -10,6 +10,7 @@ from pathlib import Path
 
 import mlflow
 
+from advcomm.devices import resolve_device
 from advcomm.models.role_policy import Mode
 from advcomm.params import Params
 from advcomm.scenarios import scenario_class
@@ -109,7 +110,12 @@ def training_stage(
         message_filter=message_filter,
     )
     logged["iterations"] = iterations
-    tags = {"scenario": scenario, "agent_type": agent_type, "mode": mode}
+    tags = {
+        "scenario": scenario,
+        "agent_type": agent_type,
+        "mode": mode,
+        "device": resolve_device(params.device),  # where it ran: the report lists these
+    }
     with stage_run(tracking_uri, stage, logged, tags, run_name=f"{stage}:{scenario}:{agent_type}"):
         model = train(
             setup,
