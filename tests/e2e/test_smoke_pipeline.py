@@ -115,6 +115,7 @@ def test_report_has_verdicts_for_every_hypothesis_and_both_sides(smoke_copy):
     for hypothesis in ("H1", "H2", "H3", "H4", "H5", "H6"):
         assert report.count(f"**{hypothesis}**") == 2  # Discovery and VIP
     assert "profiles/smoke.yaml" in report
+    assert "- training device: `cpu`" in report  # from the training runs' tags
     for table in ("6.1", "6.4", "6.13"):
         assert f"**Table {table}**" in report
         side = pd.read_csv(smoke_copy / "reports" / "tables" / f"table_{table}.csv")
