@@ -1,7 +1,8 @@
 # CPU reproduction profile: the whole DAG for params.yaml's three seeds, two at a time
-# (one seed took 81 minutes on a 2-core CPU) (`make reproduce-cpu`; 60 adversary
-# iterations, which fit an hour, left every VIP
-# adversary's curve flat: docs/decisions.md, "The CPU reproduction profile"). The thesis's scenarios, rules, learning rate and discount; what
+# (one seed took 81 minutes on a 2-core CPU with 100 adversary and 50 omniscient
+# iterations) (`make reproduce-cpu`; 60 adversary iterations, which fit an hour, and
+# then 100 left VIP's malicious curve flat: docs/decisions.md, "The CPU reproduction
+# profile"). The thesis's scenarios, rules, learning rate and discount; what
 # the thesis leaves to the compute budget is cut: fewer environments, shorter VIP episodes
 # (250 steps, two waves of projectiles), smaller networks, fewer iterations and PPO epochs,
 # 32-episode logs and a 10-epoch detector.
@@ -17,8 +18,8 @@ training:
   checkpoint_every: 10
 schedule:
   cooperative_iterations: 120
-  adversary_iterations: 100   # the thesis's own count
-  omniscient_iterations: 50
+  adversary_iterations: 150   # the thesis's 100 left VIP's malicious curve flat (decisions)
+  omniscient_iterations: 100  # the thesis's own count
 collect:
   episodes: 32
 detection:
