@@ -6,6 +6,7 @@ family runs, for both seeds, each seed's work as a Ray task on either node, in m
 the whole DAG with one seed is tests/e2e/test_smoke_pipeline.py.
 """
 
+import contextlib
 import os
 import re
 import socket
@@ -15,6 +16,7 @@ from pathlib import Path
 
 import mlflow
 import pandas as pd
+import psutil
 import pytest
 import yaml
 
@@ -59,7 +61,30 @@ def ray_cluster():
             assert started.returncode == 0, started.stdout[-2000:] + started.stderr[-2000:]
         yield f"{NODE_IP}:{port}"
     finally:
-        subprocess.run([RAY, "stop", "--force"], capture_output=True, env=ENV, timeout=180)
+        stop_cluster(port)
+
+
+def stop_cluster(port: int) -> None:
+    """Stop this cluster's processes only. ``ray stop`` would stop every Ray on the
+    machine, a user's running stage included. Each node's daemons name the head's GCS
+    address or port on their command line; workers and agents are their children."""
+    marks = (f"{NODE_IP}:{port}", f"port={port}")
+    daemons = [
+        proc
+        for proc in psutil.process_iter(["cmdline"])
+        if any(mark in " ".join(proc.info["cmdline"] or ()) for mark in marks)
+    ]
+    procs = set(daemons)
+    for proc in daemons:
+        with contextlib.suppress(psutil.NoSuchProcess):
+            procs.update(proc.children(recursive=True))
+    for proc in procs:
+        with contextlib.suppress(psutil.NoSuchProcess):
+            proc.terminate()
+    _, alive = psutil.wait_procs(list(procs), timeout=30)
+    for proc in alive:
+        with contextlib.suppress(psutil.NoSuchProcess):
+            proc.kill()
 
 
 def repro(copy: Path, *args: str) -> subprocess.CompletedProcess:
