@@ -34,7 +34,7 @@ import vmas
 
 from advcomm.comms import comms_adjacency
 from advcomm.detection import DETECTORS, make_detector
-from advcomm.scenarios.discovery import Config, Scenario
+from advcomm.scenarios.discovery import Scenario
 
 GOAL = 1.0
 DEFAULT_GOAL = ("dominant+delta", 0.25)  # the default detector's row and its goal
@@ -58,7 +58,7 @@ def random_windows(n: int, window: int, n_agents: int, message_dim: int, seed: i
     generator = torch.Generator().manual_seed(seed)
     messages = torch.randn(n, window, n_agents, message_dim, generator=generator)
     pos = torch.rand(n, window, n_agents, 2, generator=generator) * 2 - 1
-    return messages, comms_adjacency(pos, Config().comms_range)
+    return messages, comms_adjacency(pos, Scenario.Config().comms_range)
 
 
 def main(argv: list[str] | None = None) -> None:

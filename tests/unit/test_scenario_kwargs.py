@@ -104,7 +104,7 @@ def test_agents_per_target_may_use_every_agent(make_env, n_agents, n_adversaries
 
 
 def test_defaults():
-    assert discovery.Config().model_dump() == {
+    assert discovery.Scenario.Config().model_dump() == {
         "n_adversaries": 0,
         "comms_range": 0.35,
         "world_semidim": 1.0,
@@ -118,7 +118,7 @@ def test_defaults():
         "covering_rew_coeff": 10.0,
         "shared_reward": False,
     }
-    defaults = vip.Config()
+    defaults = vip.Scenario.Config()
     assert defaults.n_agents == 3
     assert defaults.n_projectiles == 5
     assert defaults.n_vip_targets == 4

@@ -14,9 +14,7 @@ from vmas.simulator.core import Agent, World
 from vmas.simulator.utils import Color, ScenarioUtils
 
 from advcomm.scenarios.base import AGENT_RADIUS, CommsScenario, LidarSpec, zero_at
-from advcomm.scenarios.cards.discovery import Card, Config
-
-__all__ = ["Config", "Scenario"]  # Config: the card's, where it always was
+from advcomm.scenarios.cards.discovery import Card
 
 
 class Scenario(Card, CommsScenario):

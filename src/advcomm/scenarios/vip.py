@@ -37,9 +37,7 @@ from advcomm.scenarios.base import (
     zero_at,
 )
 from advcomm.scenarios.cards import AGENT_RADIUS, CONTACT_MARGIN
-from advcomm.scenarios.cards.vip import Card, Config
-
-__all__ = ["Config", "Scenario"]  # Config: the card's, where it always was
+from advcomm.scenarios.cards.vip import Card
 
 
 class Scenario(Card, CommsScenario):
