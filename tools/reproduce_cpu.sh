@@ -74,4 +74,7 @@ cat > "$out/RUN.md" <<RUN
 Everything here is the pipeline's output, copied by the script, never edited by hand.
 \`curves/\` holds the training curves (\`data/<scenario>/**/curve.csv\`).
 RUN
+if [ -z "${REPRODUCE_CPU_OUT:-}" ]; then  # the committed results: the README quotes them
+  PYTHONPATH="$root/src" python "$root/tools/readme_results.py" --results "$out" --readme "$root/README.md"
+fi
 echo "cpu reproduction finished in $dest (${wall} s in $count sitting(s)); results in $out"
