@@ -25,7 +25,7 @@ $(STAMP): pyproject.toml constraints.txt
 
 install: $(STAMP) ## create .venv and install advcomm with pinned dependencies
 
-lint: $(STAMP) ## ruff on the sources, stages, tests and benchmarks
+lint: $(STAMP) ## ruff on the sources, stages, tests, benchmarks and tools
 	$(VENV)/bin/ruff check src stages tests benchmarks tools
 
 test: lint ## lint, then the test suite (unit, integration, smoke end-to-end)
@@ -34,7 +34,7 @@ test: lint ## lint, then the test suite (unit, integration, smoke end-to-end)
 reproduce: $(STAMP) ## rebuild every result with `dvc repro` (params.yaml, thesis profile)
 	$(VENV)/bin/dvc repro
 
-reproduce-cpu: $(STAMP) ## the whole DAG on profiles/cpu.yaml in ./cpu-run (3 seeds, two at a time on 2 CPU cores); results to docs/results/cpu/; RESUME=1 goes on with the copy's own code
+reproduce-cpu: $(STAMP) ## the whole DAG on profiles/cpu.yaml in ./cpu-run (3 seeds, a stage's three at once on 2 CPU cores); results to docs/results/cpu/; RESUME=1 goes on with the copy's own code
 	tools/reproduce_cpu.sh $(if $(RESUME),--resume)
 
 smoke: $(STAMP) ## the whole DAG on the smoke profile, in a throw-away copy

@@ -1,4 +1,4 @@
-"""Per-iteration reward curves: CSV for DVC plots, metrics for MLflow.
+"""Per-iteration reward curves: CSV for the learning stage, metrics for MLflow.
 
 Returns are computed from the *task* reward (before an agent type's rewrite), per role;
 the adversary's rewritten (training) return is recorded beside it.
