@@ -8,11 +8,11 @@ export PATH := $(abspath $(VENV))/bin:$(PATH)
 export MLFLOW_TRACKING_URI ?= sqlite:///mlflow.db
 
 .DEFAULT_GOAL := help
-.PHONY: help install test lint reproduce reproduce-cpu smoke demo time-thesis mlflow-ui clean
+.PHONY: help install test lint reproduce reproduce-cpu reproduce-cpu-status smoke demo time-thesis mlflow-ui clean
 
 help: ## list the targets
 	@grep -hE '^[a-zA-Z0-9_.%-]+:.*## ' $(MAKEFILE_LIST) | \
-	  awk 'BEGIN {FS = ":.*## "}; {printf "  make %-14s %s\n", $$1, $$2}'
+	  awk 'BEGIN {FS = ":.*## "}; {printf "  make %-21s %s\n", $$1, $$2}'
 
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(PY) || python3 -m venv $(VENV)
@@ -36,6 +36,9 @@ reproduce: $(STAMP) ## rebuild every result with `dvc repro` (params.yaml, thesi
 
 reproduce-cpu: $(STAMP) ## the whole DAG on profiles/cpu.yaml in ./cpu-run (3 seeds, a stage's three at once on 2 CPU cores); results to docs/results/cpu/; RESUME=1 goes on with the copy's own code
 	tools/reproduce_cpu.sh $(if $(RESUME),--resume)
+
+reproduce-cpu-status: ## how far ./cpu-run has got: its sittings, wall time so far, the curves being written
+	tools/reproduce_cpu.sh --status
 
 smoke: $(STAMP) ## the whole DAG on the smoke profile, in a throw-away copy
 	tools/smoke.sh

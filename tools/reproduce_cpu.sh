@@ -11,28 +11,47 @@
 # the copy's current commit: each sitting records its start and, every 30 s, the time it
 # was last seen alive (.dvc/tmp/reproduce-wall/), so a sitting that was killed counts up
 # to its last heartbeat; the time between sittings does not count.
-# Usage: tools/reproduce_cpu.sh [--resume] [DEST]  (REPRODUCE_CPU_OUT: where results go)
+# --status (make reproduce-cpu-status) says how far a run has got, without running it.
+# Usage: tools/reproduce_cpu.sh [--resume | --status] [DEST]  (REPRODUCE_CPU_OUT: where results go)
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
-resume=false
-if [ "${1:-}" = "--resume" ]; then
-  resume=true
-  shift
-fi
+mode=run
+case "${1:-}" in
+  --resume | --status) mode="${1#--}"; shift ;;
+esac
 dest="${1:-$root/cpu-run}"
-if $resume; then
-  if [ ! -d "$dest/.git" ]; then
-    echo "reproduce-cpu --resume: $dest holds no run to resume" >&2
-    exit 2
-  fi
-else
+sittings=".dvc/tmp/reproduce-wall"
+# "<seconds> <count> <last start> <last heartbeat>" of the sittings on commit $1
+sum_sittings() {
+  local files=("$sittings"/*[0-9])
+  [ -e "${files[0]}" ] || { echo 0 0 0 0; return; }
+  awk -v c="$1" '$1 == c { s += $3 - $2; n++; if ($2 > start) { start = $2; seen = $3 } }
+    END { print s + 0, n + 0, start + 0, seen + 0 }' "${files[@]}"
+}
+if [ "$mode" != run ] && [ ! -d "$dest/.git" ]; then
+  echo "reproduce-cpu --$mode: $dest holds no run$([ "$mode" = resume ] && echo " to resume")" >&2
+  exit 2
+fi
+if [ "$mode" = status ]; then
+  cd "$dest"
+  read -r wall count start seen < <(sum_sittings "$(git rev-parse HEAD)")
+  state=stopped
+  [ $(( $(date +%s) - seen )) -le 60 ] && state=running
+  echo "$dest: commit $(git log -1 --format='%h (%s)')"
+  echo "$count sitting(s) so far, $(( wall / 3600 )) h $(( wall % 3600 / 60 )) min of dvc repro; $state (last seen $(date -u -d "@$seen" '+%Y-%m-%d %H:%M UTC'))"
+  echo "training curves written since the last sitting began (last iteration):"
+  find data -name curve.csv -newermt "@$start" | sort | while read -r curve; do
+    echo "  $curve: $(tail -n 1 "$curve" | cut -d, -f1)"
+  done
+  exit 0
+fi
+if [ "$mode" = run ]; then
   "$root/tools/scratch_copy.sh" "$dest" profiles/cpu.yaml
 fi
 cd "$dest"
 export MLFLOW_TRACKING_URI="sqlite:///$dest/mlflow.db"
 export PYTHONPATH="$dest/src"  # the copy's code, not the editable install's checkout
 commit="$(git rev-parse HEAD)"
-sittings=".dvc/tmp/reproduce-wall"
 mkdir -p "$sittings"
 start=$(date +%s)
 sitting="$sittings/$start"
@@ -44,7 +63,7 @@ trap 'kill "$beating" 2>/dev/null || true' EXIT
 dvc repro
 kill "$beating"
 heartbeat
-read -r wall count < <(awk -v c="$commit" '$1 == c { s += $3 - $2; n++ } END { print s + 0, n + 0 }' "$sittings"/*[0-9])
+read -r wall count _ _ < <(sum_sittings "$commit")
 out="${REPRODUCE_CPU_OUT:-$root/docs/results/cpu}"  # tests send it elsewhere
 rm -rf "$out"
 mkdir -p "$out"

@@ -87,3 +87,32 @@ def test_resume_leaves_the_copys_code_alone(tmp_path: Path) -> None:
         ["git", "-C", str(dest), "rev-parse", "HEAD"], capture_output=True, text=True
     ).stdout.strip()
     assert head == commit  # nothing of this checkout was copied in or committed
+
+
+def test_status_reports_the_sittings_and_the_curves_being_written(tmp_path: Path) -> None:
+    dest = tmp_path / "cpu-run"
+    commit = make_run(dest)
+    curve = dest / "data" / "vip" / "coop" / "curve.csv"
+    curve.write_text("iteration,frames\n1,8000\n2,8000\n")
+    os.utime(curve, (3000, 3000))  # written during the sitting that began at 2000
+    sittings = dest / ".dvc" / "tmp" / "reproduce-wall"
+    sittings.mkdir(parents=True)
+    (sittings / "1000").write_text(f"{commit} 1000 1600\n")
+    (sittings / "2000").write_text(f"{commit} 2000 5600\n")  # an hour, then killed
+    (sittings / "500").write_text(f"{'0' * 40} 500 9500\n")  # older code: not counted
+
+    status = run_script(tmp_path, "--status", str(dest))
+
+    assert status.returncode == 0, status.stderr
+    assert "2 sitting(s) so far, 1 h 10 min of dvc repro; stopped" in status.stdout
+    assert "data/vip/coop/curve.csv: 2" in status.stdout
+    assert not (tmp_path / "results").exists()  # nothing ran, nothing was copied
+
+
+def test_status_without_a_run_is_refused(tmp_path: Path) -> None:
+    missing = tmp_path / "nothing-here"
+
+    refused = run_script(tmp_path, "--status", str(missing))
+
+    assert refused.returncode == 2
+    assert refused.stderr.strip() == f"reproduce-cpu --status: {missing} holds no run"
