@@ -166,6 +166,20 @@ def test_h1_flips_with_the_faulty_numbers(faulty, outcome):
     assert "Rule: for every team row" in text and "95% interval [" in text
 
 
+def test_each_comparison_states_how_many_seeds_its_episodes_pool():
+    three = pd.concat(
+        [
+            stats_frame({"Cooperative messages": TEAM, "Faulty messages": FAULTY}).assign(seed=k)
+            for k in range(3)
+        ],
+        ignore_index=True,
+    )
+    assert "(N = 3 seed(s))" in verdicts.h1(three, ["Cooperative messages"], BOOT).markdown()
+    one = stats_frame({"Cooperative messages": TEAM, "Faulty messages": FAULTY})
+    text = verdicts.h1(one, ["Cooperative messages"], BOOT).markdown()
+    assert text.count("(N = 1 seed(s))") == 2  # both comparisons
+
+
 def test_h1_checks_every_team_row():
     vip = (noisy(0.3, seed=7), noisy(0.05, seed=8))  # the VIP row is less coherent
     stats = stats_frame({"VIP messages": vip, "Regular messages": TEAM, "Faulty messages": FAULTY})

@@ -56,6 +56,8 @@ def resample_weights(seeds: np.ndarray, resamples: int, rng: np.random.Generator
 
 
 class Estimator(Protocol):
+    seeds: np.ndarray  # one training seed per episode
+
     def estimate(self) -> float:
         """The value on the data as observed."""
 
@@ -122,7 +124,8 @@ class PooledAUC:
 class Comparison:
     """A bootstrap interval and the side of ``boundary`` the claim puts it on: ``"<"``,
     ``">"``, or ``"≠"`` (a difference; never contradicted, as no equivalence margin is
-    given)."""
+    given). ``n_seeds``: how many training seeds its episodes pool, stated beside the
+    interval (None where the label says it)."""
 
     label: str
     estimate: float
@@ -131,6 +134,7 @@ class Comparison:
     claim: str
     boundary: float
     level: float
+    n_seeds: int | None = None
 
     @property
     def outcome(self) -> str:
@@ -142,10 +146,11 @@ class Comparison:
         return SUPPORTED if above or below else INCONCLUSIVE
 
     def markdown(self) -> str:
+        seeds = "" if self.n_seeds is None else f" (N = {self.n_seeds} seed(s))"
         return (
             f"{self.label} = {self.estimate:.4g}, {self.level:.0%} interval "
-            f"[{self.low:.4g}, {self.high:.4g}], claim {self.claim} {self.boundary:.4g}: "
-            f"{self.outcome}"
+            f"[{self.low:.4g}, {self.high:.4g}]{seeds}, claim {self.claim} "
+            f"{self.boundary:.4g}: {self.outcome}"
         )
 
 
@@ -164,8 +169,16 @@ def compare(
     tail = 50 * (1 - bootstrap.level)
     low, high = np.percentile(statistic(**draws), [tail, 100 - tail])
     estimate = statistic(**{name: part.estimate() for name, part in parts.items()})
+    seeds = set().union(*(np.unique(part.seeds).tolist() for part in parts.values()))
     return Comparison(
-        label, float(estimate), float(low), float(high), claim, boundary, bootstrap.level
+        label,
+        float(estimate),
+        float(low),
+        float(high),
+        claim,
+        boundary,
+        bootstrap.level,
+        len(seeds),
     )
 
 
