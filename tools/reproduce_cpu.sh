@@ -76,6 +76,7 @@ for s in data/*/; do  # the training curves behind Figures 6.1-6.5
     cp "data/$s/$curve" "$out/curves/$s/$curve"
   done
 done
+git diff -- . ':(exclude)dvc.lock' > "$out/copy.diff"
 cat > "$out/RUN.md" <<RUN
 # How these results were made
 
@@ -83,6 +84,8 @@ cat > "$out/RUN.md" <<RUN
   on \`profiles/cpu.yaml\` merged onto \`params.yaml\`, seeds $(python -c 'import yaml; print(yaml.safe_load(open("params.yaml"))["seeds"])'),
   $(python -c 'import os, yaml; w = yaml.safe_load(open("params.yaml"))["parallel"]["workers"]; print(w or os.cpu_count())') at a time
 - source commit: $(git log -1 --format='%H (%s)')
+- changed in the copy since that commit: $(git status --porcelain --untracked-files=no | awk '$2 != "dvc.lock" { printf "%s`%s`", n++ ? ", " : "", $2 }')
+  (\`copy.diff\`: the profile merged onto \`params.yaml\`, and any edit made during the run)
 - finished: $(date -u '+%Y-%m-%d %H:%M UTC')
 - machine: $(nproc) CPU cores ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)),
   $(free -g | awk '/^Mem:/ {print $2}') GiB memory, no GPU

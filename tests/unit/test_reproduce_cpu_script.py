@@ -77,6 +77,21 @@ def test_resume_without_a_run_is_refused(tmp_path: Path) -> None:
     assert not (tmp_path / "results").exists()
 
 
+def test_run_md_names_what_was_changed_in_the_copy_and_keeps_the_diff(tmp_path: Path) -> None:
+    dest = tmp_path / "cpu-run"
+    make_run(dest)
+    (dest / "params.yaml").write_text("seeds: [0, 1, 2]\nparallel: {workers: 3}\n")  # mid-run
+    (dest / "dvc.lock").write_text("stages: {}\n")  # DVC's own bookkeeping: not listed
+
+    assert run_script(tmp_path, "--resume", str(dest)).returncode == 0
+
+    run_md = (tmp_path / "results" / "RUN.md").read_text()
+    assert "- changed in the copy since that commit: `params.yaml`\n" in run_md
+    assert "3 at a time" in run_md
+    diff = (tmp_path / "results" / "copy.diff").read_text()
+    assert "-parallel: {workers: 2}" in diff and "+parallel: {workers: 3}" in diff
+
+
 def test_resume_leaves_the_copys_code_alone(tmp_path: Path) -> None:
     dest = tmp_path / "cpu-run"
     commit = make_run(dest)
