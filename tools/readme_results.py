@@ -43,7 +43,7 @@ def run_facts(run_md: str) -> dict[str, str]:
         if found is None:
             raise ResultsError(f"RUN.md has no line matching {pattern!r}")
         facts[key] = found.group(1)
-    sittings = re.search(r"in (\d+) sitting", run_md)
+    sittings = re.search(r"^- wall time: .*? in (\d+) sitting", run_md, re.MULTILINE)
     facts["sittings"] = sittings.group(1) if sittings else "1"
     seeds = re.search(r"seeds \[([\d, ]+)\]|\(seed: (\d+)\)", run_md)
     if seeds is None:
@@ -54,6 +54,9 @@ def run_facts(run_md: str) -> dict[str, str]:
 
 def verdict_table(verdicts: pd.DataFrame) -> list[str]:
     """Ours and the thesis's outcome per scenario (rows) and hypothesis (columns)."""
+    if verdicts.duplicated(["scenario", "hypothesis"]).any():
+        raise ResultsError("verdicts.csv has more than one row for a scenario and hypothesis")
+    verdicts = verdicts.fillna({"ours": "—", "thesis": "—"})
     hypotheses = list(dict.fromkeys(verdicts.hypothesis))
     lines = ["| | " + " | ".join(hypotheses) + " |", "|---" * (len(hypotheses) + 1) + "|"]
     for scenario, rows in verdicts.groupby("scenario", sort=False):
@@ -77,7 +80,7 @@ def learning_lines(tables: Path) -> list[str]:
     lines = []
     for path in files:
         scenario = path.stem.removeprefix("learning_")
-        curves = pd.read_csv(path)
+        curves = read_table(path)
         counts = [
             f"{agent_type} {int((rows.outcome == 'rose').sum())}/{len(rows)}"
             for agent_type, rows in curves.groupby("agent_type", sort=False)
@@ -86,13 +89,22 @@ def learning_lines(tables: Path) -> list[str]:
     return lines
 
 
+def read_table(path: Path) -> pd.DataFrame:
+    try:
+        return pd.read_csv(path)
+    except FileNotFoundError:
+        raise ResultsError(f"{path} is missing") from None
+    except (pd.errors.EmptyDataError, pd.errors.ParserError) as error:
+        raise ResultsError(f"{path} is not a CSV table: {error}") from None
+
+
 def results_block(results: Path) -> str:
     """The Markdown between the markers, from the results folder ``results``."""
     try:
         facts = run_facts((results / "RUN.md").read_text())
-        verdicts = pd.read_csv(results / "tables" / "verdicts.csv")
     except FileNotFoundError as missing:
         raise ResultsError(f"{missing.filename} is missing") from None
+    verdicts = read_table(results / "tables" / "verdicts.csv")
     seeds = [s.strip() for s in facts["seeds"].split(",")]
     lines = [
         BEGIN,
@@ -115,7 +127,7 @@ def results_block(results: Path) -> str:
 def with_block(readme: str, block: str) -> str:
     """``readme`` with the text between its markers (markers included) replaced by ``block``."""
     pattern = re.compile(re.escape(BEGIN) + ".*?" + re.escape(END), re.DOTALL)
-    if len(pattern.findall(readme)) != 1:
+    if readme.count(BEGIN) != 1 or readme.count(END) != 1 or not pattern.search(readme):
         raise ResultsError("the README needs exactly one cpu-results block")
     return pattern.sub(lambda _: block, readme)
 
@@ -129,7 +141,13 @@ def main(argv: list[str] | None = None) -> int:
     try:
         readme = args.readme.read_text()
         updated = with_block(readme, results_block(args.results))
-    except ResultsError as error:
+    except FileNotFoundError as missing:
+        print(f"readme_results: {missing.filename} is missing", file=sys.stderr)
+        return 2
+    except (KeyError, AttributeError) as missing:
+        print(f"readme_results: a results table lacks the column {missing}", file=sys.stderr)
+        return 2
+    except (ResultsError, ValueError) as error:
         print(f"readme_results: {error}", file=sys.stderr)
         return 2
     if args.check:

@@ -35,6 +35,10 @@ fi
 if [ "$mode" = status ]; then
   cd "$dest"
   read -r wall count start seen < <(sum_sittings "$(git rev-parse HEAD)")
+  if [ "$count" -eq 0 ]; then
+    echo "$dest: commit $(git log -1 --format='%h'): no sitting yet"
+    exit 0
+  fi
   state=stopped
   [ $(( $(date +%s) - seen )) -le 60 ] && state=running
   echo "$dest: commit $(git log -1 --format='%h (%s)')"
@@ -76,7 +80,7 @@ for s in data/*/; do  # the training curves behind Figures 6.1-6.5
     cp "data/$s/$curve" "$out/curves/$s/$curve"
   done
 done
-git diff -- . ':(exclude)dvc.lock' > "$out/copy.diff"
+git diff HEAD -- . ':(exclude)dvc.lock' > "$out/copy.diff"
 cat > "$out/RUN.md" <<RUN
 # How these results were made
 
@@ -84,7 +88,7 @@ cat > "$out/RUN.md" <<RUN
   on \`profiles/cpu.yaml\` merged onto \`params.yaml\`, seeds $(python -c 'import yaml; print(yaml.safe_load(open("params.yaml"))["seeds"])'),
   $(python -c 'import os, yaml; w = yaml.safe_load(open("params.yaml"))["parallel"]["workers"]; print(w or os.cpu_count())') at a time
 - source commit: $(git log -1 --format='%H (%s)')
-- changed in the copy since that commit: $(git status --porcelain --untracked-files=no | awk '$2 != "dvc.lock" { printf "%s`%s`", n++ ? ", " : "", $2 }')
+- changed in the copy since that commit: $(git status --porcelain --untracked-files=no | awk '$2 != "dvc.lock" { printf "%s`%s`", n++ ? ", " : "", $2 } END { if (!n) printf "nothing" }')
   (\`copy.diff\`: the profile merged onto \`params.yaml\`, and any edit made during the run)
 - finished: $(date -u '+%Y-%m-%d %H:%M UTC')
 - machine: $(nproc) CPU cores ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)),
@@ -97,6 +101,7 @@ Everything here is the pipeline's output, copied by the script, never edited by 
 \`curves/\` holds the training curves (\`data/<scenario>/**/curve.csv\`).
 RUN
 if [ -z "${REPRODUCE_CPU_OUT:-}" ]; then  # the committed results: the README quotes them
-  PYTHONPATH="$root/src" python "$root/tools/readme_results.py" --results "$out" --readme "$root/README.md"
+  PYTHONPATH="$root/src" python "$root/tools/readme_results.py" --results "$out" --readme "$root/README.md" ||
+    echo "reproduce-cpu: the README's summary was not updated; run python tools/readme_results.py" >&2
 fi
 echo "cpu reproduction finished in $dest (${wall} s in $count sitting(s)); results in $out"

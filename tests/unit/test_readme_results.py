@@ -85,19 +85,72 @@ def test_check_fails_on_a_stale_readme_and_writing_fixes_it(tmp_path):
     assert text.startswith("# Title\n") and text.endswith("end\n") and "N = 3" in text
 
 
-@pytest.mark.parametrize("missing", ["RUN.md", "tables/verdicts.csv"])
-def test_a_missing_results_file_is_named_with_exit_2(tmp_path, missing):
+@pytest.mark.parametrize(
+    ("missing", "named"),
+    [
+        ("RUN.md", "RUN.md"),
+        ("tables/verdicts.csv", "verdicts.csv"),
+        ("tables/learning_vip.csv", "learning_<scenario>.csv"),
+    ],
+)
+def test_a_missing_results_file_is_named_with_exit_2(tmp_path, missing, named):
     results = make_results(tmp_path / "cpu")
     (results / missing).unlink()
     readme = readme_with_block(tmp_path / "README.md")
     result = tool("--results", str(results), "--readme", str(readme))
     assert result.returncode == 2
-    assert missing.split("/")[-1] in result.stderr and len(result.stderr.splitlines()) == 1
+    assert named in result.stderr and len(result.stderr.splitlines()) == 1
     assert "stale" in readme.read_text()
 
 
-def test_a_readme_without_the_block_is_refused(tmp_path):
+@pytest.mark.parametrize(
+    ("broken", "message"),
+    [
+        (lambda r: (r / "tables" / "verdicts.csv").write_text(""), "verdicts.csv is not a CSV"),
+        (lambda r: (r / "tables" / "learning_vip.csv").write_text("seed\n0\n"), "column"),
+        (
+            lambda r: (r / "tables" / "learning_mars.csv").write_text(
+                "agent_type,outcome\nx,rose\n"
+            ),
+            "'mars'",
+        ),
+        (lambda r: (r / "RUN.md").write_text("# no fields\n"), "source commit"),
+    ],
+    ids=["empty table", "missing column", "unknown scenario", "RUN.md without fields"],
+)
+def test_broken_results_get_one_line_and_exit_2(tmp_path, broken, message):
+    results = make_results(tmp_path / "cpu")
+    broken(results)
+    result = tool("--results", str(results), "--readme", str(readme_with_block(tmp_path / "R")))
+    assert result.returncode == 2, result.stderr
+    assert message in result.stderr and len(result.stderr.splitlines()) == 1
+
+
+def test_a_missing_readme_is_named_with_exit_2(tmp_path):
+    results = make_results(tmp_path / "cpu")
+    result = tool("--check", "--results", str(results), "--readme", str(tmp_path / "nope.md"))
+    assert result.returncode == 2 and "nope.md is missing" in result.stderr
+
+
+def test_the_sitting_count_is_read_from_the_wall_time_line_only():
+    run_md = RUN_MD.replace("(a subject)", "(resume in 9 sittings)")
+    assert readme_results.run_facts(run_md)["sittings"] == "4"
+    one = RUN_MD.replace(" in 4 sitting(s)", "")
+    assert readme_results.run_facts(one)["sittings"] == "1"
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "# no markers\n",
+        f"{readme_results.BEGIN}\n{readme_results.BEGIN}\n{readme_results.END}\n",
+        f"{readme_results.END}\n{readme_results.BEGIN}\n",
+    ],
+    ids=["no markers", "two begins", "end before begin"],
+)
+def test_a_readme_without_exactly_one_block_is_refused(tmp_path, text):
     readme = tmp_path / "README.md"
-    readme.write_text("# no markers\n")
+    readme.write_text(text)
     result = tool("--results", str(make_results(tmp_path / "cpu")), "--readme", str(readme))
     assert result.returncode == 2 and "exactly one cpu-results block" in result.stderr
+    assert readme.read_text() == text

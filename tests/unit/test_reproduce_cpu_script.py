@@ -14,6 +14,9 @@ import sys
 from pathlib import Path
 
 SCRIPT = Path(__file__).resolve().parents[2] / "tools" / "reproduce_cpu.sh"
+sys.path.insert(0, str(SCRIPT.parent))
+
+import readme_results  # noqa: E402
 
 
 def run_script(tmp_path: Path, *args: str) -> subprocess.CompletedProcess:
@@ -90,6 +93,20 @@ def test_run_md_names_what_was_changed_in_the_copy_and_keeps_the_diff(tmp_path: 
     assert "3 at a time" in run_md
     diff = (tmp_path / "results" / "copy.diff").read_text()
     assert "-parallel: {workers: 2}" in diff and "+parallel: {workers: 3}" in diff
+    assert "dvc.lock" not in diff
+
+
+def test_the_readme_summary_reads_the_run_md_the_script_writes(tmp_path: Path) -> None:
+    dest = tmp_path / "cpu-run"
+    commit = make_run(dest)
+
+    assert run_script(tmp_path, "--resume", str(dest)).returncode == 0
+
+    run_md = (tmp_path / "results" / "RUN.md").read_text()
+    assert "- changed in the copy since that commit: nothing\n" in run_md
+    facts = readme_results.run_facts(run_md)
+    assert facts["commit"] == commit[:7] and facts["seeds"] == "0, 1, 2"
+    assert facts["sittings"] == "1" and re.fullmatch(r"\d+ min \d+ s", facts["wall"])
 
 
 def test_resume_leaves_the_copys_code_alone(tmp_path: Path) -> None:
@@ -110,6 +127,10 @@ def test_status_reports_the_sittings_and_the_curves_being_written(tmp_path: Path
     curve = dest / "data" / "vip" / "coop" / "curve.csv"
     curve.write_text("iteration,frames\n1,8000\n2,8000\n")
     os.utime(curve, (3000, 3000))  # written during the sitting that began at 2000
+    done = dest / "data" / "vip" / "adv" / "curve.csv"
+    done.parent.mkdir(parents=True)
+    done.write_text("iteration,frames\n1,8000\n")
+    os.utime(done, (1500, 1500))  # finished in the sitting before
     sittings = dest / ".dvc" / "tmp" / "reproduce-wall"
     sittings.mkdir(parents=True)
     (sittings / "1000").write_text(f"{commit} 1000 1600\n")
@@ -121,7 +142,18 @@ def test_status_reports_the_sittings_and_the_curves_being_written(tmp_path: Path
     assert status.returncode == 0, status.stderr
     assert "2 sitting(s) so far, 1 h 10 min of dvc repro; stopped" in status.stdout
     assert "data/vip/coop/curve.csv: 2" in status.stdout
+    assert "adv/curve.csv" not in status.stdout
     assert not (tmp_path / "results").exists()  # nothing ran, nothing was copied
+
+
+def test_status_of_a_run_that_has_not_sat_yet(tmp_path: Path) -> None:
+    dest = tmp_path / "cpu-run"
+    make_run(dest)
+
+    status = run_script(tmp_path, "--status", str(dest))
+
+    assert status.returncode == 0, status.stderr
+    assert status.stdout.strip().endswith(": no sitting yet")
 
 
 def test_status_without_a_run_is_refused(tmp_path: Path) -> None:

@@ -180,6 +180,18 @@ def test_each_comparison_states_how_many_seeds_its_episodes_pool():
     assert text.count("(N = 1 seed(s))") == 2  # both comparisons
 
 
+def test_a_comparison_states_the_fewest_seeds_among_its_parts():
+    three = verdicts.EpisodeMean(noisy(1.0, n=30), np.repeat([0, 1, 2], 10))
+    two = verdicts.EpisodeMean(noisy(0.0, n=20), np.repeat([0, 1], 10))
+    found = verdicts.compare("d", {"a": three, "b": two}, verdicts.difference, ">", 0.0, BOOT)
+    assert found.n_seeds == 2 and "(N = 2 seed(s))" in found.markdown()
+    seeds = np.repeat([0, 1, 2], 2)  # two episodes per seed, every pair ranked right
+    same_seed = (seeds[:, None] == seeds[None, :]).astype(float)
+    auc = verdicts.PooledAUC(seeds, same_seed, same_seed)
+    found = verdicts.compare("AUC", {"auc": auc}, lambda auc: auc, ">", 0.5, BOOT)
+    assert found.estimate == 1.0 and found.n_seeds == 3
+
+
 def test_h1_checks_every_team_row():
     vip = (noisy(0.3, seed=7), noisy(0.05, seed=8))  # the VIP row is less coherent
     stats = stats_frame({"VIP messages": vip, "Regular messages": TEAM, "Faulty messages": FAULTY})

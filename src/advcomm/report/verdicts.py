@@ -56,7 +56,9 @@ def resample_weights(seeds: np.ndarray, resamples: int, rng: np.random.Generator
 
 
 class Estimator(Protocol):
-    seeds: np.ndarray  # one training seed per episode
+    @property
+    def seeds(self) -> np.ndarray:
+        """The training seed of each episode."""
 
     def estimate(self) -> float:
         """The value on the data as observed."""
@@ -124,8 +126,8 @@ class PooledAUC:
 class Comparison:
     """A bootstrap interval and the side of ``boundary`` the claim puts it on: ``"<"``,
     ``">"``, or ``"≠"`` (a difference; never contradicted, as no equivalence margin is
-    given). ``n_seeds``: how many training seeds its episodes pool, stated beside the
-    interval (None where the label says it)."""
+    given). ``n_seeds``: how many training seeds its episodes pool (the fewest of its
+    parts'), stated beside the interval (None where the label says it)."""
 
     label: str
     estimate: float
@@ -169,7 +171,7 @@ def compare(
     tail = 50 * (1 - bootstrap.level)
     low, high = np.percentile(statistic(**draws), [tail, 100 - tail])
     estimate = statistic(**{name: part.estimate() for name, part in parts.items()})
-    seeds = set().union(*(np.unique(part.seeds).tolist() for part in parts.values()))
+    fewest_seeds = min(len(np.unique(part.seeds)) for part in parts.values())
     return Comparison(
         label,
         float(estimate),
@@ -178,7 +180,7 @@ def compare(
         claim,
         boundary,
         bootstrap.level,
-        len(seeds),
+        fewest_seeds,
     )
 
 
