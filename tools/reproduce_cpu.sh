@@ -43,9 +43,16 @@ if [ "$mode" = status ]; then
   [ $(( $(date +%s) - seen )) -le 60 ] && state=running
   echo "$dest: commit $(git log -1 --format='%h (%s)')"
   echo "$count sitting(s) so far, $(( wall / 3600 )) h $(( wall % 3600 / 60 )) min of dvc repro; $state (last seen $(date -u -d "@$seen" '+%Y-%m-%d %H:%M UTC'))"
-  echo "training curves written since the last sitting began (last iteration):"
+  read -r coop adv omni < <(python -c 'import yaml; s = yaml.safe_load(open("params.yaml")).get("schedule", {})
+print(*(s.get(k, "?") for k in ("cooperative_iterations", "adversary_iterations", "omniscient_iterations")))')
+  echo "training curves written since the last sitting began (last iteration of the schedule's):"
   find data -name curve.csv -newermt "@$start" | sort | while read -r curve; do
-    echo "  $curve: $(tail -n 1 "$curve" | cut -d, -f1)"
+    case "$curve" in
+      */coop/*) of=$coop ;;
+      */adv/omniscient/*) of=$omni ;;
+      *) of=$adv ;;
+    esac
+    echo "  $curve: $(tail -n 1 "$curve" | cut -d, -f1) of $of"
   done
   exit 0
 fi

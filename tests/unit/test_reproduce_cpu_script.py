@@ -131,6 +131,8 @@ def test_status_reports_the_sittings_and_the_curves_being_written(tmp_path: Path
     done.parent.mkdir(parents=True)
     done.write_text("iteration,frames\n1,8000\n")
     os.utime(done, (1500, 1500))  # finished in the sitting before
+    with (dest / "params.yaml").open("a") as params:
+        params.write("schedule: {cooperative_iterations: 120, adversary_iterations: 150}\n")
     sittings = dest / ".dvc" / "tmp" / "reproduce-wall"
     sittings.mkdir(parents=True)
     (sittings / "1000").write_text(f"{commit} 1000 1600\n")
@@ -141,7 +143,7 @@ def test_status_reports_the_sittings_and_the_curves_being_written(tmp_path: Path
 
     assert status.returncode == 0, status.stderr
     assert "2 sitting(s) so far, 1 h 10 min of dvc repro; stopped" in status.stdout
-    assert "data/vip/coop/curve.csv: 2" in status.stdout
+    assert "data/vip/coop/curve.csv: 2 of 120" in status.stdout
     assert "adv/curve.csv" not in status.stdout
     assert not (tmp_path / "results").exists()  # nothing ran, nothing was copied
 
