@@ -1,11 +1,11 @@
-# CPU reproduction profile: the whole DAG for params.yaml's three seeds, all three at a time
-# (one seed took 81 minutes on a 2-core CPU with 100 adversary and 50 omniscient
-# iterations) (`make reproduce-cpu`; 60 adversary iterations, which fit an hour, and
-# then 100 left VIP's malicious curve flat: docs/decisions.md, "The CPU reproduction
-# profile"). The thesis's scenarios, rules, learning rate and discount; what
-# the thesis leaves to the compute budget is cut: fewer environments, shorter VIP episodes
-# (250 steps, two waves of projectiles), smaller networks, fewer iterations and PPO epochs,
-# 32-episode logs and a 10-epoch detector.
+# CPU reproduction profile: the whole DAG for params.yaml's three seeds, all three at a time,
+# in one sitting of about two hours on a 2-core CPU (`make reproduce-cpu`; issue 13's budget).
+# The thesis's scenarios, rules, learning rate and discount; what the thesis leaves to the
+# compute budget is cut: fewer environments, shorter VIP episodes (250 steps, two waves of
+# projectiles), smaller networks, fewer iterations and PPO epochs, 32-episode logs and a
+# 10-epoch detector. The iteration counts are what fits the two hours here; longer runs
+# (150 adversary iterations) and what they showed: docs/decisions.md, "The CPU
+# reproduction profile".
 parallel:
   workers: 3   # a stage's three seeds at once on 2 cores (decisions: "Three seeds at a time")
 scenarios:
@@ -19,9 +19,9 @@ training:
   minibatch_size: 800
   checkpoint_every: 10
 schedule:
-  cooperative_iterations: 120
-  adversary_iterations: 150   # the thesis's 100 left VIP's malicious curve flat (decisions)
-  omniscient_iterations: 100  # the thesis's own count
+  cooperative_iterations: 60   # VIP's team learns in 30; Discovery's keeps rising (decisions)
+  adversary_iterations: 60     # the thesis's 100 and our 150 do not fit one sitting
+  omniscient_iterations: 30
 collect:
   episodes: 32
 detection:
