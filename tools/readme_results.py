@@ -19,6 +19,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from advcomm.report.document import agreement_counts
 from advcomm.scenarios.registry import scenario_card
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -65,9 +66,8 @@ def verdict_table(verdicts: pd.DataFrame) -> list[str]:
         for side in ("ours", "thesis"):
             cells = [str(by_hypothesis[side].get(h, "—")) for h in hypotheses]
             lines.append(f"| {title}, {side} | " + " | ".join(cells) + " |")
-    compared = verdicts[verdicts.agree.notna()]
-    agreeing = int(compared.agree.astype(bool).sum())
-    lines += ["", f"{agreeing} of {len(compared)} verdicts agree with the thesis's own reading."]
+    agreeing, compared = agreement_counts(verdicts)
+    lines += ["", f"{agreeing} of {compared} verdicts agree with the thesis's own reading."]
     return lines
 
 

@@ -5,7 +5,12 @@ import pandas as pd
 import pytest
 
 from advcomm.report import verdicts
-from advcomm.report.document import agreement_markdown, agreement_table, report_markdown
+from advcomm.report.document import (
+    agreement_counts,
+    agreement_markdown,
+    agreement_table,
+    report_markdown,
+)
 from advcomm.report.over_seeds import Bootstrap
 from advcomm.report.tables import load_ours, side_by_side, to_markdown
 
@@ -88,7 +93,7 @@ THESIS_VERDICTS = pd.DataFrame(
 )
 
 
-def test_agreement_compares_outcomes_and_marks_what_the_thesis_lacks():
+def test_agreement_compares_outcomes_and_marks_what_the_thesis_lacks(tmp_path):
     supported = verdicts.Verdict(
         "H3", "c", "r", (verdicts.Comparison("AUC", 0.9, 0.85, 0.95, ">", 0.5, 0.95),)
     )
@@ -101,6 +106,9 @@ def test_agreement_compares_outcomes_and_marks_what_the_thesis_lacks():
     assert table.thesis.tolist() == ["supported", "not in the thesis"]
     assert table.ours.tolist() == ["supported", "contradicted"]
     assert "1 of 1 verdicts agree with the thesis." in agreement_markdown(table)
+    written = tmp_path / "verdicts.csv"
+    table.to_csv(written, index=False)
+    assert agreement_counts(table) == agreement_counts(pd.read_csv(written)) == (1, 1)
 
 
 def test_report_states_the_bootstrap_every_verdict_and_whether_adversaries_learned():

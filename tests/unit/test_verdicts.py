@@ -180,6 +180,15 @@ def test_each_comparison_states_how_many_seeds_its_episodes_pool():
     assert text.count("(N = 1 seed(s))") == 2  # both comparisons
 
 
+def test_a_probability_of_improvement_states_its_seeds_as_every_comparison_does():
+    def frame(mean: float) -> pd.DataFrame:
+        return pd.DataFrame({"seed": np.repeat([0, 1], 20), "reward": noisy(mean, n=40)})
+
+    found = verdicts.improvement("with > without", frame(1.0), frame(0.0), "reward", BOOT)
+    assert found.label == "P(with > without)" and found.n_seeds == 2
+    assert "(N = 2 seed(s))" in found.markdown() and found.outcome == SUPPORTED
+
+
 def test_a_comparison_states_the_fewest_seeds_among_its_parts():
     three = verdicts.EpisodeMean(noisy(1.0, n=30), np.repeat([0, 1, 2], 10))
     two = verdicts.EpisodeMean(noisy(0.0, n=20), np.repeat([0, 1], 10))

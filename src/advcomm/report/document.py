@@ -99,11 +99,17 @@ def agreement_markdown(agreement: pd.DataFrame) -> str:
         f"| {r.scenario} | {r.hypothesis} | {r.ours} | {r.thesis} | {agrees[r.agree]} |"
         for r in agreement.itertuples()
     ]
-    compared = agreement[agreement.thesis != NOT_IN_THESIS]
-    lines.append(
-        f"\n{int(compared.agree.sum())} of {len(compared)} verdicts agree with the thesis."
-    )
+    agreeing, compared = agreement_counts(agreement)
+    lines.append(f"\n{agreeing} of {compared} verdicts agree with the thesis.")
     return "\n".join(lines)
+
+
+def agreement_counts(agreement: pd.DataFrame) -> tuple[int, int]:
+    """(agreeing, compared) over the verdicts the thesis also gives (``agree`` not blank),
+    from the table in memory or read back from verdicts.csv: the report and the README's
+    summary count with this one rule, so they cannot disagree."""
+    compared = agreement[agreement.agree.notna()]
+    return int(compared.agree.astype(bool).sum()), len(compared)
 
 
 def learning_markdown(learning: Mapping[str, Sequence[Learning]]) -> list[str]:

@@ -375,9 +375,7 @@ def improvement(
         return [frame[frame.seed == seed][column].to_numpy(float) for seed in seeds]
 
     p = probability_of_improvement(by_seed(better), by_seed(worse), bootstrap)
-    return Comparison(
-        f"P({label}) over {p.n_seeds} seed(s)", p.estimate, p.low, p.high, ">", 0.5, p.level
-    )
+    return Comparison(f"P({label})", p.estimate, p.low, p.high, ">", 0.5, p.level, p.n_seeds)
 
 
 @dataclass(frozen=True)
