@@ -1,5 +1,5 @@
 # CPU reproduction profile: the whole DAG for params.yaml's three seeds, all three at a time,
-# in one sitting of about two hours on a 2-core CPU (`make reproduce-cpu`; issue 13's budget).
+# in one sitting of about two hours on a 2-core CPU (`make reproduce-cpu`).
 # The thesis's scenarios, rules, learning rate and discount; what the thesis leaves to the
 # compute budget is cut: fewer environments, shorter VIP episodes (250 steps, two waves of
 # projectiles), smaller networks, fewer iterations and PPO epochs, 32-episode logs and a
