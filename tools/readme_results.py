@@ -29,6 +29,7 @@ RUN_FIELDS = {
     "commit": r"^- source commit: ([0-9a-f]{7})",
     "finished": r"^- finished: (.+)$",
     "wall": r"^- wall time: (\d+ min \d+ s)",
+    "sittings": r"^- wall time: .*? in (\d+) sitting",
 }
 
 
@@ -37,19 +38,17 @@ class ResultsError(Exception):
 
 
 def run_facts(run_md: str) -> dict[str, str]:
-    """Commit, finish time and wall time from RUN.md; its sittings and seeds when stated."""
+    """Commit, finish time, wall time, sittings and seeds from RUN.md."""
     facts = {}
     for key, pattern in RUN_FIELDS.items():
         found = re.search(pattern, run_md, re.MULTILINE)
         if found is None:
             raise ResultsError(f"RUN.md has no line matching {pattern!r}")
         facts[key] = found.group(1)
-    sittings = re.search(r"^- wall time: .*? in (\d+) sitting", run_md, re.MULTILINE)
-    facts["sittings"] = sittings.group(1) if sittings else "1"
-    seeds = re.search(r"seeds \[([\d, ]+)\]|\(seed: (\d+)\)", run_md)
+    seeds = re.search(r"seeds \[([\d, ]+)\]", run_md)
     if seeds is None:
         raise ResultsError("RUN.md names no seeds")
-    facts["seeds"] = seeds.group(1) or seeds.group(2)
+    facts["seeds"] = seeds.group(1)
     return facts
 
 

@@ -135,8 +135,8 @@ def test_a_missing_readme_is_named_with_exit_2(tmp_path):
 def test_the_sitting_count_is_read_from_the_wall_time_line_only():
     run_md = RUN_MD.replace("(a subject)", "(resume in 9 sittings)")
     assert readme_results.run_facts(run_md)["sittings"] == "4"
-    one = RUN_MD.replace(" in 4 sitting(s)", "")
-    assert readme_results.run_facts(one)["sittings"] == "1"
+    with pytest.raises(readme_results.ResultsError, match="sitting"):
+        readme_results.run_facts(RUN_MD.replace(" in 4 sitting(s)", ""))
 
 
 @pytest.mark.parametrize(
