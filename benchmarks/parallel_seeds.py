@@ -6,8 +6,10 @@ twice in fresh folders: with ``parallel.workers: 1`` (the seeds one after anothe
 stage's process) and with ``parallel.workers: --workers`` (Ray tasks on a local Ray
 instance the stage starts, or on the cluster at ``--address``). Each is timed from the
 stage's launch to its exit, so Ray's start-up counts against the parallel run. The two
-are interleaved for ``--repeats`` rounds and the medians compared. Prints both times and
-the speed-up; ``--out`` writes them as CSV. Run: ``python benchmarks/parallel_seeds.py``.
+are interleaved for ``--repeats`` rounds and the medians compared. Prints both times, the
+speed-up and what the seeds side by side cost against one seed (the run in turn divided
+by the seeds: what one seed alone takes, start-up included); ``--out`` writes the times
+as CSV. Run: ``python benchmarks/parallel_seeds.py``.
 """
 
 from __future__ import annotations
@@ -107,7 +109,8 @@ def main() -> None:
     print(
         f"train_coop, {args.scenario}, {args.seeds} seeds x {args.iterations} iterations "
         f"({args.profile.name}): 1 worker {one:.1f} s, {args.workers} workers {many:.1f} s, "
-        f"speed-up {one / many:.2f}x"
+        f"speed-up {one / many:.2f}x; the {args.seeds} seeds side by side took "
+        f"{many / (one / args.seeds):.2f}x one seed's share of the run in turn"
     )
     if args.out:
         with args.out.open("w", newline="") as f:

@@ -19,7 +19,7 @@ training:
   minibatch_size: 800
   checkpoint_every: 10
 schedule:
-  cooperative_iterations: 60   # VIP's team learns in 30; Discovery's keeps rising (decisions)
+  cooperative_iterations: 60   # VIP's team levels off by about 40; Discovery's keeps rising (decisions)
   adversary_iterations: 60     # the thesis's 100 and our 150 do not fit one sitting
   omniscient_iterations: 30
 collect:

@@ -1,10 +1,11 @@
 """The README's summary of the committed CPU reproduction, generated from its results.
 
-The README quotes the run's wall time, its seeds, the verdict table and which adversary
-curves rose. Copied by hand, those numbers drift from `docs/results/cpu/` whenever the
-run is remade; this script writes them between the README's `cpu-results` markers from
-the run's own files (RUN.md, tables/verdicts.csv, tables/learning_<scenario>.csv), and
-`--check` fails when the README's block is not what the results say (a unit test runs
+The README quotes the run's wall time, its seeds, the verdict table, how far each team's
+return rose and which adversary curves rose. Copied by hand, those numbers drift from
+`docs/results/cpu/` whenever the run is remade; this script writes them between the
+README's `cpu-results` markers from the run's own files (RUN.md, tables/verdicts.csv,
+tables/learning_<scenario>.csv and the teams' curves/<scenario>/coop/seed_<s>/curve.csv),
+and `--check` fails when the README's block is not what the results say (a unit test runs
 it on the committed results). `tools/reproduce_cpu.sh` runs it after copying a run.
 
 Usage: python tools/readme_results.py [--check] [--results DIR] [--readme FILE]
@@ -20,6 +21,7 @@ from pathlib import Path
 import pandas as pd
 
 from advcomm.report.document import agreement_counts
+from advcomm.report.verdicts import LEARNING_WINDOW
 from advcomm.scenarios.registry import scenario_card
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -30,6 +32,7 @@ RUN_FIELDS = {
     "finished": r"^- finished: (.+)$",
     "wall": r"^- wall time: (\d+ min \d+ s)",
     "sittings": r"^- wall time: .*? in (\d+) sitting",
+    "seeds": r"seeds \[([\d, ]+)\]",
 }
 
 
@@ -45,10 +48,6 @@ def run_facts(run_md: str) -> dict[str, str]:
         if found is None:
             raise ResultsError(f"RUN.md has no line matching {pattern!r}")
         facts[key] = found.group(1)
-    seeds = re.search(r"seeds \[([\d, ]+)\]", run_md)
-    if seeds is None:
-        raise ResultsError("RUN.md names no seeds")
-    facts["seeds"] = seeds.group(1)
     return facts
 
 
@@ -88,6 +87,32 @@ def learning_lines(tables: Path) -> list[str]:
     return lines
 
 
+def team_lines(curves: Path, seeds: list[str]) -> list[str]:
+    """Per scenario: each seed's team training return per agent and episode, the mean of
+    its first and last ``LEARNING_WINDOW`` iterations (the adversaries' test's windows)."""
+    scenarios = sorted(p.name for p in curves.iterdir() if p.is_dir()) if curves.is_dir() else []
+    if not scenarios:
+        raise ResultsError(f"{curves} holds no training curves")
+    lines = []
+    for scenario in scenarios:
+        cells = []
+        for seed in seeds:
+            curve = read_table(curves / scenario / "coop" / f"seed_{seed}" / "curve.csv")
+            returns = curve["cooperative_return"].dropna()
+            if len(returns) < 2 * LEARNING_WINDOW:
+                raise ResultsError(f"{scenario} seed {seed}: the team's curve is too short")
+            first, last = returns.head(LEARNING_WINDOW).mean(), returns.tail(LEARNING_WINDOW).mean()
+            cells.append(f"seed {seed} {signed(first)} → {signed(last)}")
+        title = scenario_card(scenario).display_title()
+        lines.append(f"- {title} ({len(returns)} iterations): " + ", ".join(cells))
+    return lines
+
+
+def signed(value: float) -> str:
+    """One decimal, negatives with the minus sign the README's prose uses."""
+    return f"{value:.1f}".replace("-", "−")
+
+
 def read_table(path: Path) -> pd.DataFrame:
     try:
         return pd.read_csv(path)
@@ -114,6 +139,11 @@ def results_block(results: Path) -> str:
         "Verdicts, ours beside the thesis's (`docs/results/cpu/tables/verdicts.csv`):",
         "",
         *verdict_table(verdicts),
+        "",
+        f"The teams' training return per agent and episode, the mean of the first and the last "
+        f"{LEARNING_WINDOW} iterations (`docs/results/cpu/curves/`):",
+        "",
+        *team_lines(results / "curves", seeds),
         "",
         "Adversary curves that rose by the report's test, per type (rose / curves):",
         "",

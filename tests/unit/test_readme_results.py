@@ -33,7 +33,16 @@ def tool(*args: str) -> subprocess.CompletedProcess:
 
 
 def make_results(folder: Path) -> Path:
-    """Three seeds: VIP's malicious curve rose in two, its H4 contradicts the thesis."""
+    """Three seeds: VIP's malicious curve rose in two, its H4 contradicts the thesis, its
+    team's return went from −1 to 2 (seed 0), 1 to 4 (seed 1) and 3 to 6 (seed 2) in 25
+    iterations."""
+    for seed in range(3):
+        coop = folder / "curves" / "vip" / "coop" / f"seed_{seed}"
+        coop.mkdir(parents=True)
+        returns = [2 * seed - 1.0] * 10 + [99.0] * 5 + [2 * seed + 2.0] * 10
+        pd.DataFrame({"iteration": range(1, 26), "cooperative_return": returns}).to_csv(
+            coop / "curve.csv", index=False
+        )
     tables = folder / "tables"
     tables.mkdir(parents=True)
     (folder / "RUN.md").write_text(RUN_MD)
@@ -71,6 +80,7 @@ def test_the_block_states_the_run_its_seeds_verdicts_and_learning(tmp_path):
     assert "| VIP, thesis | supported | contradicted |" in block
     assert "1 of 2 verdicts agree" in block
     assert "- VIP: malicious 2/3" in block
+    assert "- VIP (25 iterations): seed 0 −1.0 → 2.0, seed 1 1.0 → 4.0, seed 2 3.0 → 6.0" in block
 
 
 def test_check_fails_on_a_stale_readme_and_writing_fixes_it(tmp_path):
@@ -91,6 +101,7 @@ def test_check_fails_on_a_stale_readme_and_writing_fixes_it(tmp_path):
         ("RUN.md", "RUN.md"),
         ("tables/verdicts.csv", "verdicts.csv"),
         ("tables/learning_vip.csv", "learning_<scenario>.csv"),
+        ("curves/vip/coop/seed_1/curve.csv", "seed_1/curve.csv"),
     ],
 )
 def test_a_missing_results_file_is_named_with_exit_2(tmp_path, missing, named):
@@ -115,8 +126,30 @@ def test_a_missing_results_file_is_named_with_exit_2(tmp_path, missing, named):
             "'mars'",
         ),
         (lambda r: (r / "RUN.md").write_text("# no fields\n"), "source commit"),
+        (
+            lambda r: (r / "RUN.md").write_text(RUN_MD.replace("seeds [0, 1, 2]", "seeds")),
+            "seeds",
+        ),
+        (
+            lambda r: (r / "curves/vip/coop/seed_2/curve.csv").write_text("iteration\n1\n"),
+            "column",
+        ),
+        (
+            lambda r: (r / "curves/vip/coop/seed_2/curve.csv").write_text(
+                "cooperative_return\n1\n2\n"
+            ),
+            "vip seed 2: the team's curve is too short",
+        ),
     ],
-    ids=["empty table", "missing column", "unknown scenario", "RUN.md without fields"],
+    ids=[
+        "empty table",
+        "missing column",
+        "unknown scenario",
+        "RUN.md without fields",
+        "RUN.md without seeds",
+        "team curve without its column",
+        "team curve too short",
+    ],
 )
 def test_broken_results_get_one_line_and_exit_2(tmp_path, broken, message):
     results = make_results(tmp_path / "cpu")
