@@ -140,6 +140,12 @@ def test_a_missing_results_file_is_named_with_exit_2(tmp_path, missing, named):
             ),
             "vip seed 2: the team's curve is too short",
         ),
+        (
+            lambda r: (r / "curves/vip/coop/seed_2/curve.csv").write_text(
+                "cooperative_return\n" + "1\n" * 30
+            ),
+            "vip: the seeds' team curves differ in length [25, 30]",
+        ),
     ],
     ids=[
         "empty table",
@@ -149,6 +155,7 @@ def test_a_missing_results_file_is_named_with_exit_2(tmp_path, missing, named):
         "RUN.md without seeds",
         "team curve without its column",
         "team curve too short",
+        "team curves of different lengths",
     ],
 )
 def test_broken_results_get_one_line_and_exit_2(tmp_path, broken, message):

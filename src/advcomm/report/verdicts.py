@@ -585,11 +585,14 @@ class Learning:
         return "rose" if self.difference > 2 * self.se else "did not rise"
 
 
-def learning(agent_type: str, curve: pd.DataFrame, seed: int) -> Learning:
-    """The first and last ``LEARNING_WINDOW`` iterations, or thirds under twice that."""
-    column = next((c for c in LEARNING_COLUMNS if c in curve.columns), None)
+def learning(
+    agent_type: str, curve: pd.DataFrame, seed: int, columns: Sequence[str] = LEARNING_COLUMNS
+) -> Learning:
+    """The first and last ``LEARNING_WINDOW`` iterations, or thirds under twice that, of the
+    first of ``columns`` the curve has (the team's curve is read with its own column)."""
+    column = next((c for c in columns if c in curve.columns), None)
     if column is None:
-        raise InputFileError(f"{agent_type} curve has none of the columns {LEARNING_COLUMNS}")
+        raise InputFileError(f"{agent_type} curve has none of the columns {tuple(columns)}")
     values = curve[column].dropna().to_numpy(float)
     n = len(values)
     window = LEARNING_WINDOW if n >= 2 * LEARNING_WINDOW else n // 3
