@@ -28,8 +28,11 @@ install: $(STAMP) ## create .venv and install advcomm with pinned dependencies
 lint: $(STAMP) ## ruff on the sources, stages, tests, benchmarks and tools
 	$(VENV)/bin/ruff check src stages tests benchmarks tools
 
-test: lint ## lint, then the test suite (unit, integration, smoke end-to-end)
-	$(VENV)/bin/pytest -q
+# One worker per core, at most four: the three end-to-end DAG runs are the critical path.
+# Which tests share a worker: tests/conftest.py, pytest_collection_modifyitems.
+TEST_WORKERS ?= auto
+test: lint ## lint, then the test suite (unit, integration, smoke end-to-end); TEST_WORKERS=0 runs it without workers
+	$(VENV)/bin/pytest -q -n $(TEST_WORKERS) --maxprocesses 4 --dist loadfile --no-loadscope-reorder
 
 reproduce: $(STAMP) ## rebuild every result with `dvc repro` (params.yaml, thesis profile)
 	$(VENV)/bin/dvc repro

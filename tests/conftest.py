@@ -1,4 +1,5 @@
-"""Shared helpers for the scenario tests: build VMAS envs, hand-place entities, step still."""
+"""Shared helpers for the scenario tests (build VMAS envs, hand-place entities, step still)
+and how `make test` shares the suite among its workers."""
 
 from __future__ import annotations
 
@@ -14,6 +15,25 @@ from vmas.simulator.core import Entity
 from advcomm.scenarios import discovery, vip
 
 SCENARIO_MODULES = {"discovery": discovery, "vip": vip}
+
+
+# The end-to-end files, each a DAG run, longest first: seconds of their module fixture on
+# the 2-core machine (2026-12-21, `--durations`; smoke and extension beside other tests).
+DAG_FILES = {
+    "tests/e2e/test_smoke_pipeline.py": 738,
+    "tests/e2e/test_seeds_on_cluster.py": 510,
+    "tests/e2e/test_extension_pipeline.py": 361,
+}
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Hand `make test`'s workers the longest work first (``--dist loadfile
+    --no-loadscope-reorder``: files in this order, each file's tests on one worker so its
+    module fixtures run once). On two workers the smoke DAG then runs on one while the
+    cluster and extension DAGs run in turn on the other, and the short files fill in
+    behind them; in collection order one worker would run two DAGs and the other wait."""
+    items.sort(key=lambda item: -DAG_FILES.get(item.nodeid.split("::")[0], 0))
+
 
 # The scenarios' tensors are tiny: with more than one intra-op thread, OpenMP hand-offs
 # make a single reduction cost milliseconds instead of microseconds (VMAS's LIDAR).

@@ -9,6 +9,7 @@ the whole DAG with one seed is tests/e2e/test_smoke_pipeline.py.
 import contextlib
 import os
 import re
+import secrets
 import socket
 import subprocess
 import sys
@@ -26,11 +27,14 @@ SEEDS = [0, 1]
 TYPES = ["faulty", "malicious"]
 NODE_IP = "127.0.0.2"  # loopback that Ray does not map to the network address
 RAY = str(Path(sys.executable).parent / "ray")
-# Ray 2.60's nodes and drivers authenticate with the token in ~/.ray (README, "Seeds")
+# Ray 2.60's nodes and drivers authenticate with a token (README, "Seeds"). `ray start
+# --head` refuses to start without one, so the cluster gets its own in the environment:
+# the test neither needs nor touches ~/.ray/auth_token, whatever ran before it.
 ENV = {
     **os.environ,
     "PATH": f"{Path(sys.executable).parent}:{os.environ['PATH']}",
     "RAY_AUTH_MODE": "token",
+    "RAY_AUTH_TOKEN": secrets.token_hex(32),
 }
 
 
