@@ -28,9 +28,10 @@ install: $(STAMP) ## create .venv and install advcomm with pinned dependencies
 lint: $(STAMP) ## ruff on the sources, stages, tests, benchmarks and tools
 	$(VENV)/bin/ruff check src stages tests benchmarks tools
 
-# One worker per core, at most four: the three end-to-end DAG runs are the critical path.
-# Which tests share a worker: tests/conftest.py, pytest_collection_modifyitems.
-TEST_WORKERS ?= auto
+# One worker per usable CPU (nproc: affinity and cpusets count, hyperthreads too), at most
+# four: the three end-to-end DAG runs are the critical path. Which tests share a worker:
+# tests/conftest.py, pytest_collection_modifyitems.
+TEST_WORKERS ?= $(shell nproc)
 test: lint ## lint, then the test suite (unit, integration, smoke end-to-end); TEST_WORKERS=0 runs it without workers
 	$(VENV)/bin/pytest -q -n $(TEST_WORKERS) --maxprocesses 4 --dist loadfile --no-loadscope-reorder
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,6 +16,7 @@ from vmas.simulator.core import Entity
 from advcomm.scenarios import discovery, vip
 
 SCENARIO_MODULES = {"discovery": discovery, "vip": vip}
+ROOT = Path(__file__).resolve().parents[1]
 
 
 # The end-to-end files, each a DAG run, longest first: seconds of their module fixture on
@@ -32,6 +34,9 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     module fixtures run once). On two workers the smoke DAG then runs on one while the
     cluster and extension DAGs run in turn on the other, and the short files fill in
     behind them; in collection order one worker would run two DAGs and the other wait."""
+    missing = [path for path in DAG_FILES if not (ROOT / path).is_file()]
+    if missing:  # a renamed DAG file would silently fall back to collection order
+        raise pytest.UsageError(f"tests/conftest.py: DAG_FILES names no file {missing}")
     items.sort(key=lambda item: -DAG_FILES.get(item.nodeid.split("::")[0], 0))
 
 

@@ -71,12 +71,14 @@ def ray_cluster():
 def stop_cluster(port: int) -> None:
     """Stop this cluster's processes only. ``ray stop`` would stop every Ray on the
     machine, a user's running stage included. Each node's daemons name the head's GCS
-    address or port on their command line; workers and agents are their children."""
-    marks = (f"{NODE_IP}:{port}", f"port={port}")
+    address or port on their command line (a whole number: port 5025 is not 50255, and
+    the local Ray instances of other test workers also run on NODE_IP); workers and agents
+    are their children."""
+    mark = re.compile(rf"(?:{re.escape(NODE_IP)}:|port=){port}(?!\d)")
     daemons = [
         proc
         for proc in psutil.process_iter(["cmdline"])
-        if any(mark in " ".join(proc.info["cmdline"] or ()) for mark in marks)
+        if mark.search(" ".join(proc.info["cmdline"] or ()))
     ]
     procs = set(daemons)
     for proc in daemons:
