@@ -19,13 +19,13 @@ SCENARIO_MODULES = {"discovery": discovery, "vip": vip}
 ROOT = Path(__file__).resolve().parents[1]
 
 
-# The end-to-end files, each a DAG run, longest first: seconds of their module fixture on
-# the 2-core machine (2026-12-21, `--durations`; smoke and extension beside other tests).
-DAG_FILES = {
-    "tests/e2e/test_smoke_pipeline.py": 738,
-    "tests/e2e/test_seeds_on_cluster.py": 510,
-    "tests/e2e/test_extension_pipeline.py": 361,
-}
+# The end-to-end files, each a DAG run, longest first (their module fixtures took 738, 510
+# and 361 s on the 2-core machine, `--durations`, 2026-12-21).
+DAG_FILES = (
+    "tests/e2e/test_smoke_pipeline.py",
+    "tests/e2e/test_seeds_on_cluster.py",
+    "tests/e2e/test_extension_pipeline.py",
+)
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
@@ -37,7 +37,8 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     missing = [path for path in DAG_FILES if not (ROOT / path).is_file()]
     if missing:  # a renamed DAG file would silently fall back to collection order
         raise pytest.UsageError(f"tests/conftest.py: DAG_FILES names no file {missing}")
-    items.sort(key=lambda item: -DAG_FILES.get(item.nodeid.split("::")[0], 0))
+    rank = {path: i for i, path in enumerate(DAG_FILES)}
+    items.sort(key=lambda item: rank.get(item.nodeid.split("::")[0], len(DAG_FILES)))
 
 
 # The scenarios' tensors are tiny: with more than one intra-op thread, OpenMP hand-offs
