@@ -35,7 +35,8 @@ TEST_WORKERS ?= $(shell nproc)
 test: lint ## lint, then the test suite (unit, integration, smoke end-to-end); TEST_WORKERS=0 runs it without workers
 	$(VENV)/bin/pytest -q -n $(TEST_WORKERS) --maxprocesses 4 --dist loadfile --no-loadscope-reorder
 
-reproduce: $(STAMP) ## rebuild every result with `dvc repro` (params.yaml, thesis profile)
+reproduce: $(STAMP) ## print its projected wall time here and the faster target, then `dvc repro` (params.yaml, thesis profile)
+	$(PY) tools/projected_time.py
 	$(VENV)/bin/dvc repro
 
 reproduce-cpu: $(STAMP) ## the whole DAG on profiles/cpu.yaml in ./cpu-run (3 seeds, a stage's three at once on 2 CPU cores); results to docs/results/cpu/; RESUME=1 goes on with the copy's own code
@@ -53,13 +54,14 @@ demo: $(STAMP) ## the DAG on the demo profile (learns visibly on a CPU) in ./dem
 time-thesis: $(STAMP) ## measure the thesis profile's wall time here, stage by stage (~50 min on 2 CPU cores)
 	$(PY) benchmarks/thesis_time.py --dest $(CURDIR)/timing-run --out $(CURDIR)/thesis_time.csv
 
-table-%: $(STAMP) ## table-6.1 ... table-6.13: rebuild what the table needs, print ours vs thesis
-	$(PY) tools/show_table.py $*
+table-%: $(STAMP) ## table-6.1 ... table-6.13: ours vs thesis, rebuilt here if built before, else the committed CPU run's; BUILD=1 rebuilds anyway
+	$(PY) tools/show_table.py $(if $(BUILD),--build) $*
 
-figure-%: $(STAMP) ## figure-6.1 ... figure-6.5: rebuild the curves, write the PNG, print its path
-	$(PY) tools/show_table.py --figure $*
+figure-%: $(STAMP) ## figure-6.1 ... figure-6.5: the PNG's path, rebuilt here if built before, else the committed CPU run's; BUILD=1 rebuilds anyway
+	$(PY) tools/show_table.py $(if $(BUILD),--build) --figure $*
 
-mlflow-ui: $(STAMP) ## open the MLflow UI on the local tracking store
+mlflow-ui: $(STAMP) ## open the MLflow UI on the local tracking store, on the advcomm experiment's runs
+	$(PY) -c 'from advcomm.tracking import tracking_uri, use_store; use_store(tracking_uri())'
 	$(VENV)/bin/mlflow ui --backend-store-uri $(MLFLOW_TRACKING_URI)
 
 clean: ## remove caches (keeps .venv, data and the artefact store)

@@ -1,6 +1,6 @@
 """Stage animations: a GIF per scenario x agent type of a filtered rollout (Appendix A):
 one per ``<type>/seed_<k>_filtered.npz`` log in the rollouts folder, for the first seed
-of ``seeds``."""
+of ``seeds``. Its MLflow run joins the report's, which DVC runs before it."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ from advcomm.cli import InputError, run, stage_args, stage_parser
 from advcomm.messages import read_log
 from advcomm.report.animation import animate
 from advcomm.seed_layout import seed_entry
+from advcomm.tracking import join_report_run
 
 
 def main() -> None:
@@ -27,6 +28,7 @@ def main() -> None:
     logs = {path.parent.name: read_log(path) for path in paths}
     for agent_type, log in logs.items():
         animate(log, args.out / f"{agent_type}_filtered.gif", every=args.every)
+    join_report_run()
 
 
 if __name__ == "__main__":

@@ -20,6 +20,9 @@ import mlflow
 
 EXPERIMENT = "advcomm"
 DEFAULT_TRACKING_URI = "sqlite:///mlflow.db"
+# MLflow 3's UI opens an experiment without this tag on its GenAI pages ("send your first
+# trace"); this value is its classic model-training view, the runs table.
+EXPERIMENT_KIND = {"mlflow.experimentKind": "custom_model_development"}
 
 
 def tracking_uri() -> str:
@@ -37,13 +40,22 @@ def use_store(uri: str) -> None:
     mlflow.set_tracking_uri(uri)
     prefix = "sqlite:///"
     if not uri.startswith(prefix):
-        mlflow.set_experiment(EXPERIMENT)
+        select_experiment()
         return
     lock = Path(uri.removeprefix(prefix) + ".lock")
     lock.parent.mkdir(parents=True, exist_ok=True)
     with lock.open("w") as handle:
         fcntl.flock(handle, fcntl.LOCK_EX)
-        mlflow.set_experiment(EXPERIMENT)
+        select_experiment()
+
+
+def select_experiment() -> None:
+    """Select the project's experiment, tagged with :data:`EXPERIMENT_KIND` (a store made
+    before the tag gets it too) so the UI opens on its runs."""
+    experiment = mlflow.set_experiment(EXPERIMENT)
+    for key, value in EXPERIMENT_KIND.items():
+        if experiment.tags.get(key) != value:
+            mlflow.set_experiment_tag(key, value)
 
 
 def git_commit(cwd: Path | None = None) -> str:
@@ -94,6 +106,26 @@ def tag_active_run(tags: Mapping[str, str]) -> None:
     """Tag the stage's MLflow run, when one is open (under ``dvc repro``)."""
     if mlflow.active_run() is not None:
         mlflow.set_tags(dict(tags))
+
+
+def join_report_run() -> None:
+    """Make the open stage run a child of the newest report run.
+
+    The report makes itself the parent of the stage runs that finished before it; a stage
+    that nothing downstream reads (``animations``) runs after it in ``dvc repro``, so it
+    joins the report itself. Run before the report, its run is re-parented by the next one.
+    """
+    active = mlflow.active_run()
+    if active is None:
+        return
+    reports = mlflow.MlflowClient().search_runs(
+        [active.info.experiment_id],
+        filter_string="tags.stage = 'report' and attributes.status = 'FINISHED'",
+        order_by=["attributes.start_time DESC"],
+        max_results=1,
+    )
+    if reports:
+        mlflow.set_tag("mlflow.parentRunId", reports[0].info.run_id)
 
 
 @contextmanager
