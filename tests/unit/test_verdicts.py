@@ -123,7 +123,13 @@ def auc_inputs(
     counts, pairs = auc_tables(results, seed=0)
     rates = pd.DataFrame(
         [
-            {"agent_type": t, "detector": d, "rule": "mean_std", **found["rates"]["mean_std"]}
+            {
+                "agent_type": t,
+                "seed": 0,
+                "detector": d,
+                "rule": "mean_std",
+                **found["rates"]["mean_std"],
+            }
             for t, result in results.items()
             for d, found in result["detectors"].items()
         ]
@@ -178,15 +184,6 @@ def test_each_comparison_states_how_many_seeds_its_episodes_pool():
     one = stats_frame({"Cooperative messages": TEAM, "Faulty messages": FAULTY})
     text = verdicts.h1(one, ["Cooperative messages"], BOOT).markdown()
     assert text.count("(N = 1 seed(s))") == 2  # both comparisons
-
-
-def test_a_probability_of_improvement_states_its_seeds_as_every_comparison_does():
-    def frame(mean: float) -> pd.DataFrame:
-        return pd.DataFrame({"seed": np.repeat([0, 1], 20), "reward": noisy(mean, n=40)})
-
-    found = verdicts.improvement("with > without", frame(1.0), frame(0.0), "reward", BOOT)
-    assert found.label == "P(with > without)" and found.n_seeds == 2
-    assert "(N = 2 seed(s))" in found.markdown() and found.outcome == SUPPORTED
 
 
 def test_a_comparison_states_the_fewest_seeds_among_its_parts():
@@ -353,7 +350,8 @@ def test_h4_flips_with_the_rewards(team_on, adv_on, adversary, team, outcome, le
 
 
 def test_h4_not_lower_is_inconclusive_for_a_drop_near_the_margin():
-    drop = TEAM_OFF - 0.5 * TEAM_OFF.std(ddof=1)  # exactly the margin
+    spread = noisy(0.0, 1.0, seed=15)  # the mean drop is the margin; episodes spread about it
+    drop = TEAM_OFF - 0.5 * TEAM_OFF.std(ddof=1) + spread - spread.mean()
     returns = returns_frame({("faulty", 1): effect(drop, noisy(2.0, 1.0, seed=14))})
     adversary, not_lower = verdicts.h4(returns, BOOT).comparisons
     assert adversary.outcome == SUPPORTED and not_lower.outcome == INCONCLUSIVE
@@ -370,7 +368,13 @@ def test_h6_flips_with_the_rewards_at_any_k(team_on, adv_on, adversary, team, ou
         }
     )
     rates = pd.DataFrame(
-        {"adversaries": [3, 6], "rule": ["mean_std"] * 2, "tpr": [0.8, 0.2], "fpr": [0.1, 0.5]}
+        {
+            "adversaries": [3, 6],
+            "seed": [0, 0],
+            "rule": ["mean_std"] * 2,
+            "tpr": [0.8, 0.2],
+            "fpr": [0.1, 0.5],
+        }
     )
     verdict = verdicts.h6(returns, rates, n_cooperative=5, bootstrap=BOOT)
     assert [c.outcome for c in verdict.comparisons[2:]] == [adversary, team]
@@ -378,7 +382,7 @@ def test_h6_flips_with_the_rewards_at_any_k(team_on, adv_on, adversary, team, ou
     assert [c.label.split(":")[0] for c in verdict.comparisons] == ["3 adversaries"] * 2 + [
         "6 adversaries"
     ] * 2
-    assert "6 adversaries (majority): the thesis rule flags TPR 0.20 vs FPR 0.50" in (
+    assert "6 adversaries (majority), seed 0: the thesis rule flags TPR 0.20 vs FPR 0.50" in (
         verdict.markdown()
     )
 

@@ -60,10 +60,11 @@ def test_rates_keep_the_window_spread_and_leave_the_episode_counts_out_of_the_cs
             "with_filtering": {"silenced_fraction": {"cooperative": 0.1, "adversarial": 0.5}}
         }
     }
-    frame = rates_table(scored, returns)
+    frame = rates_table(scored, returns, seed=2)
     assert "episodes" not in frame.columns and "window_std_team" in frame.columns
-    multi = multi_adversary_rates({3: {"team_size": 5, "rates": {"r": rates}}})
+    multi = multi_adversary_rates({3: {"team_size": 5, "rates": {"r": rates}}}, seed=2)
     assert "episodes" not in multi.columns and list(multi.team_size) == [5]
+    assert list(frame.seed) == list(multi.seed) == [2]  # each pooled line keeps its seed
 
 
 def test_auc_tables_lay_out_the_counts_per_episode_pair():
@@ -181,6 +182,7 @@ def sides(rng: np.random.Generator, n: int = 6) -> dict:
             "seed": 0,
             "cooperative": {"episodes": list(rng.normal(size=n))},
             "adversarial": {"episodes": list(rng.normal(size=n))},
+            "cooperative_total": {"episodes": list(rng.normal(size=n))},
         }
         for side in ("with_filtering", "without_filtering")
     }
@@ -198,6 +200,11 @@ TEAMS = {
         "impersonated": "Regular messages",
     },
 }
+
+
+# The AUC counts' team readings (``team_role``): VIP's adversary impersonates a regular
+# agent, and H3 ranks it against those, the pooled reading beside it.
+READINGS = {"discovery": [verdicts.POOLED], "vip": [verdicts.POOLED, "regular"]}
 
 
 def write_tables(root: Path) -> None:
@@ -228,13 +235,17 @@ def write_tables(root: Path) -> None:
         episode_returns_table({(t, 1): r for t, r in returns.items()}).to_csv(
             detection / "episode_returns.csv", index=False
         )
-        counts, pairs = auc_tables(scored, seed=0)
+        counts, pairs = (
+            pd.concat([frame.assign(team_role=r) for r in READINGS[scenario]], ignore_index=True)
+            for frame in auc_tables(scored, seed=0)
+        )
         counts.to_csv(detection / "auc_episodes.csv", index=False)
         pairs.to_csv(detection / "auc_pairs.csv", index=False)
         pd.DataFrame(
             [
                 {
                     "agent_type": t,
+                    "seed": 0,
                     "detector": "temporal",
                     "rule": "mean_std",
                     "tpr": 0.5,
@@ -247,7 +258,14 @@ def write_tables(root: Path) -> None:
         runs = {key: sides(rng) for key in (("omniscient", 1), ("malicious", 1), (MULTI_RUN, 3))}
         episode_returns_table(runs).to_csv(adversaries / "episode_returns.csv", index=False)
         pd.DataFrame(
-            {"adversaries": [3], "team_size": [4], "rule": ["mean_std"], "tpr": [0.4], "fpr": [0.2]}
+            {
+                "adversaries": [3],
+                "seed": [0],
+                "team_size": [4],
+                "rule": ["mean_std"],
+                "tpr": [0.4],
+                "fpr": [0.2],
+            }
         ).to_csv(adversaries / "multi_adversary_rates.csv", index=False)
 
 
@@ -261,6 +279,19 @@ def test_the_report_reads_every_per_episode_csv_into_six_verdicts_per_scenario(s
         assert [v.hypothesis for v in scenario_verdicts] == ["H1", "H2", "H3", "H4", "H5", "H6"]
         assert all(v.comparisons for v in scenario_verdicts)
     assert len(found["VIP"][0].comparisons) == 4  # against the VIP and the regular rows
+    assert found["VIP"][2].comparisons[0].label.endswith("AUC against the regular agents")
+
+
+def test_a_team_of_several_roles_needs_the_own_role_auc_counts(stage, tmp_path):
+    write_tables(tmp_path)
+    for name in ("auc_episodes.csv", "auc_pairs.csv"):
+        path = tmp_path / "vip" / "detection" / "seed_0" / name
+        frame = pd.read_csv(path)
+        frame[frame.team_role == verdicts.POOLED].to_csv(path, index=False)
+    teams = {s: stage.read_team(tmp_path, s) for s in TEAMS}
+    tables = stage.episode_tables(tmp_path, list(TEAMS), [0])
+    with pytest.raises(InputFileError, match="no own-role rows"):
+        stage.scenario_verdicts(tables, teams, verdicts.Bootstrap(200))
 
 
 @pytest.mark.parametrize("damage", ["missing", "column", "nan", "garbage"])
