@@ -1,8 +1,9 @@
 """Stage adversary_tables: the omniscient against the malicious agent (``omniscient.csv``;
 thesis Tables 6.6/6.12) and the returns with k adversaries (``multi_adversary.csv``;
-6.7/6.13), the multi-adversary detection rates of the thesis rule and the robust rule (H5,
-H6), and the per-episode returns behind them (``episode_returns.csv``) for the report's
-verdicts. One folder per seed, ``<tables>/seed_<k>/``; the report pools them."""
+6.7/6.13; both with the team's total per episode beside the per-agent mean), the
+multi-adversary detection rates of the thesis rule and the robust rule with their seed
+(H5, H6), and the per-episode returns behind them (``episode_returns.csv``) for the
+report's verdicts. One folder per seed, ``<tables>/seed_<k>/``; the report pools them."""
 
 from __future__ import annotations
 
@@ -42,7 +43,7 @@ def seed_tables(rollouts: Path, multi: Path, seed: int) -> dict[str, pd.DataFram
     return {
         "omniscient": omniscient_table(omniscient, malicious),
         "multi_adversary": multi_adversary_table(runs),
-        "multi_adversary_rates": multi_adversary_rates(runs),
+        "multi_adversary_rates": multi_adversary_rates(runs, seed),
         "episode_returns": episode_returns_table(results),
     }
 

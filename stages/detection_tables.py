@@ -1,7 +1,8 @@
 """Stage detection_tables: the anomaly scores by agent type (``scores.csv``; thesis Tables
-6.3/6.10) and the returns with and without filtering (``filtering.csv``; 6.4/6.11), plus the
-detection rates (AUC, TPR, FPR, W=1 ablation, window-level score spread) the thesis does
-not report, and the per-episode values the report's verdicts bootstrap over:
+6.3/6.10) and the returns with and without filtering (``filtering.csv``; 6.4/6.11; the
+team's total per episode beside the thesis's per-agent mean), plus the detection rates
+(AUC, TPR, FPR, W=1 ablation, window-level score spread, each line with its seed) the
+thesis does not report, and the per-episode values the report's verdicts bootstrap over:
 ``episode_returns.csv`` (H4), ``auc_episodes.csv`` and ``auc_pairs.csv`` (H3). One folder
 per seed, ``<tables>/seed_<k>/``; the report pools them."""
 
@@ -54,7 +55,7 @@ def seed_tables(args, agent_types: list[str], seed: int) -> dict[str, pd.DataFra
     return {
         "scores": score_table(scores),
         "filtering": filtering_table(returns),
-        "detection_rates": rates_table(scores, returns),
+        "detection_rates": rates_table(scores, returns, seed),
         "episode_returns": episode_returns_table({(t, 1): r for t, r in returns.items()}),
         "auc_episodes": counts,
         "auc_pairs": pairs,

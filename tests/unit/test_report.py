@@ -10,6 +10,7 @@ from advcomm.report.document import (
     agreement_markdown,
     agreement_table,
     report_markdown,
+    timing_lines,
 )
 from advcomm.report.over_seeds import Bootstrap
 from advcomm.report.tables import load_ours, side_by_side, to_markdown
@@ -134,5 +135,70 @@ def test_report_states_the_bootstrap_every_verdict_and_whether_adversaries_learn
     assert "## Do the adversaries learn?" in text
     assert "| malicious | 0 | adversary_train_return | 30 | 10 | 4.5 | 24.5 | 20 |" in text
     assert (
-        text.index("## Hypotheses") < text.index("## Do the adversaries") < text.index("## Tables")
+        text.index("## Do the adversaries") < text.index("## Hypotheses") < text.index("## Tables")
     )
+
+
+def one_verdict_report(**extra) -> str:
+    """A report of one verdict and two stages' runs (one with its seeds)."""
+    comparison = verdicts.Comparison("AUC", 0.9, 0.85, 0.95, ">", 0.5, 0.95)
+    verdict = verdicts.Verdict("H3", "scores separate", "AUC above 0.5.", (comparison,))
+    learned = verdicts.learning(
+        "malicious", pd.DataFrame({"adversary_train_return": [1.0] * 30}), 0
+    )
+    return report_markdown(
+        {"6.1": "**Table 6.1**\n"},
+        ["6.1"],
+        {"Discovery": [verdict]},
+        verdicts.Bootstrap(),
+        {"Discovery": [learned]},
+        {"git commit": "abc"},
+        {"train_coop@discovery": 10.0, "train_coop@discovery/seed_0": 9.0},
+        agreement_table({"Discovery": [verdict]}, THESIS_VERDICTS, {"discovery": "Discovery"}),
+        **extra,
+    )
+
+
+def test_the_report_opens_on_the_verdicts_and_what_comes_first_before_provenance():
+    messages = "## Does the team need its messages?\n\n| scenario | ... |"
+    text = one_verdict_report(sections_first=[messages])
+    head = text.splitlines()[:20]  # one screen
+    assert head[0] == "# advcomm report"
+    assert "| discovery | H3 | supported | contradicted | no |" in head
+    assert "0 of 1 verdicts agree with the thesis." in head
+    order = [
+        "## Verdicts",
+        "0 of 1 verdicts agree",
+        "## Does the team need its messages?",
+        "## Do the adversaries learn?",
+        "## Provenance",
+        "## Hypotheses",
+        "## Tables",
+    ]
+    assert [text.index(marker) for marker in order] == sorted(text.index(m) for m in order)
+    without = one_verdict_report()
+    top = without[: without.index("## Provenance")]
+    assert "messages?" not in top and "\n\n\n" not in top  # no placeholder, no gap
+
+
+def test_the_timings_are_one_line_per_stage_family_with_its_count_and_sum():
+    times = {
+        "random_baseline@discovery": 3.0,
+        "train_adversary@discovery-faulty": 500.0,
+        "train_adversary@discovery-faulty/seed_0": 480.0,
+        "train_adversary@discovery-faulty/seed_1": 490.0,
+        "train_adversary@vip-faulty": 1200.5,
+        "train_adversary@vip-faulty/seed_0": 1100.0,
+        "train_coop/seed_0": 7.0,  # a seed's run outside dvc repro: no stage run to count
+        "train_coop/seed_1": 8.0,
+        "report": 1.0,
+    }
+    assert timing_lines(times) == [
+        "- random_baseline: 1 run, 3.0 s in all, longest 3.0 s",
+        "- train_adversary: 2 runs, 1,700.5 s in all, longest 1,200.5 s (3 seed runs within them)",
+        "- train_coop: 2 runs, 15.0 s in all, longest 8.0 s",
+        "- report: 1 run, 1.0 s in all, longest 1.0 s",
+    ]
+    text = one_verdict_report()
+    assert "- train_coop: 1 run, 10.0 s in all, longest 10.0 s (1 seed run within them)" in text
+    assert "seed_0" not in text  # per-seed lines stay in MLflow

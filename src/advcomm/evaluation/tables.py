@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from advcomm.evaluation.roles import type_label
+from advcomm.evaluation.roles import several_roles, type_label
 from advcomm.validation import InputFileError
 
 COLUMNS = ["row", "column", "mean", "std"]
@@ -31,16 +31,37 @@ def score_table(scores: Mapping[str, dict]) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=COLUMNS)
 
 
-REWARDS = (("Cooperative reward", "cooperative"), ("Adversarial reward", "adversarial"))
+# The reward columns: (label, the result's cell). The thesis's "Cooperative reward" is
+# read per agent (the mean over the team's agents), the cell its numbers sit beside; the
+# team's total (their sum) is ours only, in case the thesis meant that instead.
+TEAM_TOTAL = "Cooperative reward (team total)"
+REWARDS = (
+    ("Cooperative reward", "cooperative"),
+    ("Adversarial reward", "adversarial"),
+    (TEAM_TOTAL, "cooperative_total"),
+)
 SIDES = (("with_filtering", "With filtering"), ("without_filtering", "Without filtering"))
 
 
+def reward(result: Mapping[str, dict], side: str, key: str, row: str) -> tuple[float, float]:
+    """Mean and std of one side's reward cell; a result written before the cell existed
+    is an input-file error naming the stage to re-run, not a bare KeyError."""
+    try:
+        cell = result[side][key]
+    except KeyError:
+        raise InputFileError(
+            f"the {row} result has no {key!r} reward ({side}): it predates it; re-run the "
+            "stage that wrote it"
+        ) from None
+    return cell["mean"], cell["std"]
+
+
 def with_and_without_rows(row: str, result: Mapping[str, dict]) -> list[tuple]:
-    """The four cells "<reward> / With|Without filtering" of one row."""
+    """The cells "<reward> / With|Without filtering" of one row."""
     return [
-        (row, f"{reward} / {label}", result[side][key]["mean"], result[side][key]["std"])
-        for reward, key in REWARDS
-        for side, label in SIDES
+        (row, f"{label} / {side_label}", *reward(result, side, key, row))
+        for label, key in REWARDS
+        for side, side_label in SIDES
     ]
 
 
@@ -59,9 +80,10 @@ def _scalars(rates: Mapping) -> dict:
     return {key: value for key, value in rates.items() if key != "episodes"}
 
 
-def rates_table(scores: Mapping[str, dict], returns: Mapping[str, dict]) -> pd.DataFrame:
+def rates_table(scores: Mapping[str, dict], returns: Mapping[str, dict], seed: int) -> pd.DataFrame:
     """Beyond the thesis: AUC and the rules' TPR/FPR per type, detector and rule, and how
-    often the online filter actually silenced each side."""
+    often the online filter actually silenced each side; the seed travels with the rates,
+    which the report pools over seeds, so each line it writes can name its own."""
     rows = []
     for agent_type, result in scores.items():
         for detector, found in result["detectors"].items():
@@ -69,6 +91,7 @@ def rates_table(scores: Mapping[str, dict], returns: Mapping[str, dict]) -> pd.D
                 rows.append(
                     {
                         "agent_type": agent_type,
+                        "seed": seed,
                         "detector": detector,
                         "window": found["window"],
                         "rule": rule,
@@ -100,17 +123,12 @@ MULTI_RUN = "multi_adversary"
 def omniscient_table(omniscient: dict, malicious: dict) -> pd.DataFrame:
     """Omniscient with filtering vs malicious with and without (Table 6.6 / 6.12)."""
     rows = []
-    for label, result, side in (
+    for row, result, side in (
         ("Omniscient w/ filtering", omniscient, "with_filtering"),
         ("Malicious w/ filtering", malicious, "with_filtering"),
         ("Malicious w/o filtering", malicious, "without_filtering"),
     ):
-        for column, key in (
-            ("Cooperative reward", "cooperative"),
-            ("Adversarial reward", "adversarial"),
-        ):
-            cell = result[side][key]
-            rows.append((label, column, cell["mean"], cell["std"]))
+        rows += [(row, label, *reward(result, side, key, row)) for label, key in REWARDS]
     return pd.DataFrame(rows, columns=COLUMNS)
 
 
@@ -124,11 +142,18 @@ def multi_adversary_table(runs: Mapping[int, dict]) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=COLUMNS)
 
 
-def multi_adversary_rates(runs: Mapping[int, dict]) -> pd.DataFrame:
-    """Beyond the thesis: per k and rule, how well the threshold separates adversaries."""
+def multi_adversary_rates(runs: Mapping[int, dict], seed: int) -> pd.DataFrame:
+    """Beyond the thesis: per k and rule, how well the threshold separates adversaries
+    (with the seed, as :func:`rates_table`)."""
     return pd.DataFrame(
         [
-            {"adversaries": k, "team_size": result["team_size"], "rule": rule, **_scalars(rates)}
+            {
+                "adversaries": k,
+                "seed": seed,
+                "team_size": result["team_size"],
+                "rule": rule,
+                **_scalars(rates),
+            }
             for k, result in sorted(runs.items())
             for rule, rates in result["rates"].items()
         ]
@@ -143,59 +168,99 @@ EPISODE_RETURN_COLUMNS = [
     "episode",
     "cooperative",
     "adversarial",
+    "cooperative_total",
 ]
 
 
 def episode_returns_table(runs: Mapping[tuple[str, int], dict]) -> pd.DataFrame:
-    """Per-episode cooperative and adversarial reward of each (run, adversaries) result,
-    with and without filtering: the samples behind Tables 6.4, 6.6, 6.7 (6.11-6.13)."""
+    """Per-episode cooperative (per agent), adversarial and team-total reward of each
+    (run, adversaries) result, with and without filtering: the samples behind Tables 6.4,
+    6.6, 6.7 (6.11-6.13)."""
     rows = []
     for (run, k), result in runs.items():
         for side, label in SIDES:
             cells = result[side]
             try:
-                team, adversary = cells["cooperative"]["episodes"], cells["adversarial"]["episodes"]
+                team, adversary, total = (
+                    cells[key]["episodes"]
+                    for key in ("cooperative", "adversarial", "cooperative_total")
+                )
                 seed = cells["seed"]
-            except KeyError:
+            except KeyError as err:
                 raise InputFileError(
-                    f"the {run} result (k={k}, {label.lower()}) has no per-episode "
-                    "returns: it predates them; re-run the stage that wrote it"
+                    f"the {run} result (k={k}, {label.lower()}) has no per-episode returns "
+                    f"({err.args[0]}): it predates them; re-run the stage that wrote it"
                 ) from None
             rows += [
-                (run, k, label, seed, episode, c, a)
-                for episode, (c, a) in enumerate(zip(team, adversary, strict=True))
+                (run, k, label, seed, episode, c, a, t)
+                for episode, (c, a, t) in enumerate(zip(team, adversary, total, strict=True))
             ]
     return pd.DataFrame(rows, columns=EPISODE_RETURN_COLUMNS)
 
 
-def auc_tables(scores: Mapping[str, dict], seed: int) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """Per (type, detector): each episode's window counts, and the AUC's pair counts per
-    (adversary episode, team episode), from which the report resamples the AUC.
+# auc_episodes.csv / auc_pairs.csv: whose windows the team side counts. POOLED rows rank
+# the adversaries against every team agent; in a team of several roles, rows naming the
+# role the adversaries impersonate rank them against that role's agents only (the score
+# JSON's ``own_role``: :func:`advcomm.evaluation.detection.own_role_rates`). The report's
+# H3 verdict reads both (:mod:`advcomm.report.verdicts.detection`).
+TEAM_ROLE = "team_role"
+POOLED = "all"
 
-    The counts do not depend on the rule, so they are read from the first rule's rates.
+
+def _episodes(rates: Mapping[str, dict], agent_type: str, detector: str, reading: str) -> dict:
+    """The per-episode AUC counts of one reading; they do not depend on the rule, so they
+    are read from the first rule's rates."""
+    try:
+        return next(iter(rates.values()))["episodes"]
+    except (KeyError, StopIteration):
+        raise InputFileError(
+            f"the {agent_type} scores ({detector}, team {reading}) have no per-episode AUC "
+            "counts: they predate them (re-run the score stage), or no window was scored"
+        ) from None
+
+
+def _readings(agent_type: str, result: Mapping, detector: str, found: Mapping) -> dict:
+    """Team reading -> its rates: the pooled one, and in a team of several roles the
+    adversaries' own role."""
+    readings = {POOLED: found["rates"]}
+    if "own_role" in found:
+        readings[found["own_role"]["role"]] = found["own_role"]["rates"]
+    elif several_roles(result.get("roles", ())):
+        raise InputFileError(
+            f"the {agent_type} scores ({detector}) come from a team of several roles but "
+            "have no own-role rates: they predate them; re-run the score stage"
+        )
+    return readings
+
+
+def auc_tables(scores: Mapping[str, dict], seed: int) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Per (type, detector, team reading): each episode's window counts, and the AUC's
+    pair counts per (adversary episode, team episode), from which the report resamples
+    the AUC. The team reading (``team_role``) is POOLED for every type, and in a team of
+    several roles also the role the adversaries impersonate (its agents' windows only).
     """
     counts, pairs = [], []
     for agent_type, result in scores.items():
         for detector, found in result["detectors"].items():
-            try:
-                episodes = next(iter(found["rates"].values()))["episodes"]
-            except KeyError:
-                raise InputFileError(
-                    f"the {agent_type} scores ({detector}) have no per-episode AUC counts: "
-                    "they predate them (re-run the score stage), or no window was scored"
-                ) from None
-            key = {"agent_type": agent_type, "detector": detector, "seed": seed}
-            counts += [
-                {**key, "episode": e, "adversary_windows": a, "team_windows": t}
-                for e, (a, t) in enumerate(
-                    zip(episodes["adversary_windows"], episodes["team_windows"], strict=True)
-                )
-            ]
-            pairs += [
-                {**key, "episode_adversary": i, "episode_team": j, "pairs": value}
-                for i, row in enumerate(episodes["auc_pairs"])
-                for j, value in enumerate(row)
-            ]
+            for reading, rates in _readings(agent_type, result, detector, found).items():
+                episodes = _episodes(rates, agent_type, detector, reading)
+                key = {
+                    "agent_type": agent_type,
+                    "detector": detector,
+                    TEAM_ROLE: reading,
+                    "seed": seed,
+                }
+                counts += [
+                    {**key, "episode": e, "adversary_windows": a, "team_windows": t}
+                    for e, (a, t) in enumerate(
+                        zip(episodes["adversary_windows"], episodes["team_windows"], strict=True)
+                    )
+                ]
+                pairs += [
+                    {**key, "episode_adversary": i, "episode_team": j, "pairs": value}
+                    for i, row in enumerate(episodes["auc_pairs"])
+                    for j, value in enumerate(row)
+                ]
     return pd.DataFrame(counts), pd.DataFrame(pairs)
 
 

@@ -1,4 +1,5 @@
-"""REPORT.md: the tables side by side, the figures, the verdicts and the provenance."""
+"""REPORT.md: the verdicts and the summaries first, then the provenance, the rules and
+intervals, the tables side by side and the figures."""
 
 from __future__ import annotations
 
@@ -21,21 +22,44 @@ def report_markdown(
     provenance: Mapping[str, str],
     stage_times: Mapping[str, float],
     agreement: pd.DataFrame,
+    *,
+    sections_first: Sequence[str] = (),
 ) -> str:
+    """REPORT.md, ordered so its first screen answers the questions: the verdicts beside
+    the thesis's with the agreement count, then ``sections_first`` (markdown blocks, each
+    with its own heading, e.g. whether the team needs its messages), then whether the
+    adversaries learned; provenance, the stage timings (one line per stage family, see
+    :func:`timing_lines`), each verdict's rule and intervals, the tables and figures follow.
+    ``stage_times`` maps MLflow run names (``stage@item``, ``stage@item/seed_<k>``) to
+    seconds."""
     lines = [
         "# advcomm report",
         "",
         "Every number under *ours* was computed by this run of the pipeline; every number "
         "under *thesis* is copied from the thesis (reference/thesis_tables.csv) for "
-        "comparison. Verdicts are computed from our numbers only.",
+        "comparison. Verdicts are computed from our numbers only; their rules and "
+        "intervals are under Hypotheses below.",
         "",
+        "## Verdicts",
+        "",
+        "Ours beside what the thesis found (its own reading of its own numbers, from "
+        "reference/thesis_verdicts.csv):",
+        "",
+        agreement_markdown(agreement),
+        "",
+    ]
+    for section in sections_first:
+        lines += [section, ""]
+    lines += learning_markdown(learning)
+    lines += [
         "## Provenance",
         "",
         *[f"- {key}: `{value}`" for key, value in provenance.items()],
         "",
-        "Wall time of each stage, from its newest MLflow run:",
+        "Wall time of each stage family, from the newest MLflow run of each stage "
+        "(its seeds' runs, inside it, are counted but not added; MLflow holds each one's):",
         "",
-        *[f"- {stage}: {seconds:.1f} s" for stage, seconds in stage_times.items()],
+        *timing_lines(stage_times),
         "",
         "## Hypotheses",
         "",
@@ -48,11 +72,6 @@ def report_markdown(
         "verdict is supported if all its comparisons are, contradicted if any is, and "
         "inconclusive otherwise.",
         "",
-        "Ours beside what the thesis found (its own reading of its own numbers, from "
-        "reference/thesis_verdicts.csv):",
-        "",
-        agreement_markdown(agreement),
-        "",
     ]
     for scenario, found in verdicts.items():
         lines += [f"### {scenario}", "", *[v.markdown() for v in found], ""]
@@ -60,13 +79,38 @@ def report_markdown(
         "Tables per hypothesis: " + "; ".join(f"{h}: {t}" for h, t in HYPOTHESES.items()) + ".",
         "",
     ]
-    lines += learning_markdown(learning)
     lines += ["## Tables", ""]
     for markdown in tables.values():
         lines += [markdown, ""]
     lines += ["## Figures", ""]
     lines += [f"![Figure {f}](figures/figure_{f}.png)" for f in figures]
     return "\n".join(lines) + "\n"
+
+
+def timing_lines(stage_times: Mapping[str, float]) -> list[str]:
+    """One line per stage family (the run name before ``@``), in order of first run: how
+    many stage runs, their wall time in all and the longest. A seed's run (``…/seed_<k>``)
+    runs inside its stage's, so it is counted beside them, not added; a family with seed
+    runs only (run outside ``dvc repro``) is timed by those."""
+    families: dict[str, tuple[list[float], list[float]]] = {}
+    for name, seconds in stage_times.items():
+        stages, seeds = families.setdefault(name.split("/")[0].split("@")[0], ([], []))
+        (seeds if "/" in name else stages).append(seconds)
+    lines = []
+    for family, (stages, seeds) in families.items():
+        timed = stages or seeds
+        line = (
+            f"- {family}: {_count(len(timed), 'run')}, "
+            f"{sum(timed):,.1f} s in all, longest {max(timed):,.1f} s"
+        )
+        if stages and seeds:
+            line += f" ({_count(len(seeds), 'seed run')} within them)"
+        lines.append(line)
+    return lines
+
+
+def _count(n: int, noun: str) -> str:
+    return f"{n} {noun}{'' if n == 1 else 's'}"
 
 
 def agreement_table(

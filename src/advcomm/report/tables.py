@@ -4,7 +4,8 @@ Each table id names a scenario's table kind (:mod:`advcomm.report.thesis_numberi
 statistics table (wide: one row per message type) is cut to the id's types beside the team
 rows and reshaped to the thesis's two columns. The stages write one table per seed; a
 cell of ours is the mean over seeds of the per-seed value, with its IQM, its 95%
-bootstrap interval over seeds and N (:mod:`advcomm.report.over_seeds`).
+bootstrap interval over seeds and N (:mod:`advcomm.report.over_seeds`). The reward
+tables' team total is a column of ours the thesis lacks, after the thesis's columns.
 """
 
 from __future__ import annotations
@@ -14,12 +15,20 @@ from pathlib import Path
 
 import pandas as pd
 
+from advcomm.evaluation.tables import TEAM_TOTAL
 from advcomm.report.over_seeds import Bootstrap, over_seeds
 from advcomm.report.thesis_numbering import TableId
 from advcomm.seed_layout import seed_entry
 
 STAT_COLUMNS = {"autocorrelation": "Auto-correlation", "entropy": "Entropy"}
 NOT_IN_THESIS = "not in the thesis"
+AGGREGATES = (
+    "*Cooperative reward* is per agent: each cooperative agent's episode return, averaged "
+    "over the team, the reading the thesis's numbers stand beside; *Cooperative reward "
+    "(team total)* is the sum of those returns over the team, ours only (the thesis's "
+    'tables do not say which they show; its Figure 6.3 caption says "total cooperative '
+    'reward").'
+)
 
 
 OURS = ["mean", "iqm", "low", "high", "n_seeds", "std"]
@@ -107,15 +116,19 @@ def our_cell(record: pd.Series) -> str:
 
 
 def to_markdown(frame: pd.DataFrame, table: str, title: str = "", in_thesis: bool = True) -> str:
-    """Markdown with one column pair per thesis column: ours, then the thesis's (marked
-    "not in the thesis" for a table the thesis does not have)."""
-    absent = "—" if in_thesis else NOT_IN_THESIS
+    """Markdown with one column pair per column: ours, then the thesis's, marked "not in
+    the thesis" for a table or a column (the reward tables' team total) the thesis does
+    not have; a reward table says which aggregate each cooperative column is."""
     columns = list(dict.fromkeys(frame["column"]))
+    theirs = set(frame.loc[frame["mean_thesis"].notna(), "column"]) if in_thesis else set()
+    absent = {c: "—" if c in theirs else NOT_IN_THESIS for c in columns}
     header = ["", *[part for c in columns for part in (f"{c} — ours", f"{c} — thesis")]]
     legend = (
         "Ours: mean over seeds [95% bootstrap interval over seeds] (N seeds); "
         "the thesis's: mean ± std."
     )
+    if any(c.startswith(TEAM_TOTAL) for c in columns):
+        legend += " " + AGGREGATES
     lines = [
         f"**Table {table}**{' — ' + title if title else ''}"
         + ("" if in_thesis else f" ({NOT_IN_THESIS})"),
@@ -132,9 +145,9 @@ def to_markdown(frame: pd.DataFrame, table: str, title: str = "", in_thesis: boo
                 record = by_column.loc[column]
                 values += [
                     our_cell(record),
-                    thesis_cell(record["mean_thesis"], record["std_thesis"], absent),
+                    thesis_cell(record["mean_thesis"], record["std_thesis"], absent[column]),
                 ]
             else:
-                values += ["—", absent]
+                values += ["—", absent[column]]
         lines.append("| " + " | ".join([str(row), *values]) + " |")
     return "\n".join(lines + footer) + "\n"
