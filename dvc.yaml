@@ -205,6 +205,50 @@ stages:
         - data/${key}/messages/cooperative:
             persist: true
 
+  message_worth:
+    foreach: ${scenarios}
+    do:
+      cmd: >-
+        python stages/message_worth.py --scenario ${key}
+        --policy data/${key}/coop/seed_{seed}/policy.pt
+        --intact data/${key}/messages/cooperative/seed_{seed}.npz
+        --out reports/scenarios/${key}/messages/seed_{seed}/message_worth.csv
+      deps:
+        - stages/message_worth.py
+        - src/advcomm/__init__.py
+        - src/advcomm/agents
+        - src/advcomm/cli.py
+        - src/advcomm/comms
+        - src/advcomm/detection
+        - src/advcomm/devices.py
+        - src/advcomm/engine.py
+        - src/advcomm/evaluation/__init__.py
+        - src/advcomm/evaluation/returns.py
+        - src/advcomm/evaluation/roles.py
+        - src/advcomm/keys.py
+        - src/advcomm/messages
+        - src/advcomm/models
+        - src/advcomm/params.py
+        - src/advcomm/registries.py
+        - src/advcomm/roles.py
+        - src/advcomm/rollouts
+        - src/advcomm/scenarios
+        - src/advcomm/seed_jobs.py
+        - src/advcomm/seed_layout.py
+        - src/advcomm/tracking.py
+        - src/advcomm/training
+        - src/advcomm/validation.py
+        - data/${key}/coop
+        - data/${key}/messages/cooperative
+      params:
+        - seeds
+        - collect
+        - scenarios.${key}
+      outs:
+        - reports/scenarios/${key}/messages:   # seed_<k>/message_worth.csv: paired replays
+            persist: true
+            cache: false
+
   collect_messages:
     matrix:
       scenario: ${scenarios}
@@ -616,7 +660,7 @@ stages:
         - src/advcomm/registries.py
         - src/advcomm/report/__init__.py
         - src/advcomm/report/over_seeds.py
-        - src/advcomm/report/verdicts.py
+        - src/advcomm/report/verdicts
         - src/advcomm/roles.py
         - src/advcomm/scenarios
         - src/advcomm/seed_layout.py
@@ -649,11 +693,12 @@ stages:
       - src/advcomm/report/__init__.py
       - src/advcomm/report/document.py
       - src/advcomm/report/figures.py
+      - src/advcomm/report/message_worth.py
       - src/advcomm/report/over_seeds.py
       - src/advcomm/report/plots.py
       - src/advcomm/report/tables.py
       - src/advcomm/report/thesis_numbering.py
-      - src/advcomm/report/verdicts.py
+      - src/advcomm/report/verdicts
       - src/advcomm/roles.py
       - src/advcomm/scenarios
       - src/advcomm/seed_layout.py

@@ -37,9 +37,10 @@ scenarios:
       vip_agent_speed: 0.055
       agents_speed: 0.1
       vip_target_radius: 0.2
-      projectile_radius: 1.0      # spawn circle; Table B.2's 0.2 is unwinnable (docs/decisions.md)
-      shield_start_radius: 0.15   # not in the thesis: regular agents start beside the VIP
+      projectile_radius: 0.3      # spawn circle: where the team needs its messages (docs/decisions.md, "VIP readings")
+      shield_start_radius: null   # not in the thesis: null starts the regular agents anywhere, like the VIP
       projectile_max_reward: 10
+      stop_reward: proportional   # a stop pays projectile_max_reward * dist / projectile_radius (owner's decision)
       shared_reward: false
     multi_adversaries: [2, 4]   # added to the VIP and 3 regular agents (Table 6.13)
 

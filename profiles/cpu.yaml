@@ -2,9 +2,9 @@
 # in one sitting of about two hours on a 2-core CPU (`make reproduce-cpu`).
 # The thesis's scenarios, rules, learning rate and discount; what the thesis leaves to the
 # compute budget is cut: fewer environments, shorter VIP episodes (250 steps, two waves of
-# projectiles), smaller networks, fewer iterations and PPO epochs, 32-episode logs and a
-# 10-epoch detector. The iteration counts are what fits the two hours here; longer runs
-# (150 adversary iterations) and what they showed: docs/decisions.md, "The CPU
+# projectiles), smaller networks, fewer iterations and PPO epochs, and a 10-epoch detector;
+# evaluations keep 128 episodes per seed (power), run side by side as envs. The iteration
+# counts are what fits the two hours here; longer runs (150 adversary iterations) and what they showed: docs/decisions.md, "The CPU
 # reproduction profile".
 parallel:
   workers: 3   # a stage's three seeds at once on 2 cores (decisions: "Three seeds at a time")
@@ -23,6 +23,6 @@ schedule:
   adversary_iterations: 60     # the thesis's 100 and our 150 do not fit one sitting
   omniscient_iterations: 30
 collect:
-  episodes: 32
+  episodes: 128   # every evaluation (logs, filtered rollouts, replays) side by side as 128 envs
 detection:
   epochs: 10

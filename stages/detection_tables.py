@@ -3,8 +3,10 @@
 team's total per episode beside the thesis's per-agent mean), plus the detection rates
 (AUC, TPR, FPR, W=1 ablation, window-level score spread, each line with its seed) the
 thesis does not report, and the per-episode values the report's verdicts bootstrap over:
-``episode_returns.csv`` (H4), ``auc_episodes.csv`` and ``auc_pairs.csv`` (H3). One folder
-per seed, ``<tables>/seed_<k>/``; the report pools them."""
+``episode_returns.csv`` (H4), ``auc_episodes.csv`` and ``auc_pairs.csv`` (H3; by
+``team_role``: ``all`` team agents, and in a team of several roles also the role the
+adversary impersonates). One folder per seed, ``<tables>/seed_<k>/``; the report pools
+them."""
 
 from __future__ import annotations
 

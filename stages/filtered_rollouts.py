@@ -10,11 +10,11 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from advcomm.cli import InputError, logged_types, run, stage_args, stage_parser
+from advcomm.cli import logged_types, run, stage_args, stage_parser
 from advcomm.detection import TemporalDetector
 from advcomm.evaluation.returns import episode_returns
 from advcomm.messages import read_log, write_log
-from advcomm.rollouts.record import message_log
+from advcomm.rollouts.record import check_same_episodes, message_log
 from advcomm.seed_jobs import SeedJob, run_per_seed
 from advcomm.training.policy_file import load_policy
 
@@ -23,13 +23,7 @@ def check(job: SeedJob) -> None:
     args, params = job.args, job.params
     load_policy(args.policy)
     TemporalDetector.load(args.detector)
-    unfiltered = read_log(args.unfiltered)
-    collected = (unfiltered.metadata["seed"], unfiltered.n_episodes)
-    if collected != (params.seed, params.collect.episodes):
-        raise InputError(
-            f"{args.unfiltered} holds other episodes (seed, episodes) = {collected}, params "
-            f"ask for {(params.seed, params.collect.episodes)}: re-run collect_messages"
-        )
+    check_same_episodes(args.unfiltered, params, "re-run collect_messages")
 
 
 def replay(job: SeedJob) -> None:

@@ -1,7 +1,9 @@
 """Stage report: every thesis table (ours, over seeds, beside the thesis's), Figures
 6.1-6.5 over seeds, the per-hypothesis verdicts (bootstrap intervals over the table stages'
 per-episode CSVs, seeds then episodes),
-whether each adversary learned (``tables/learning_<scenario>.csv``) and the run's
+whether the team needs its messages (``tables/message_worth.csv``, from the
+message_worth stage's paired replays), whether each adversary learned
+(``tables/learning_<scenario>.csv``) and the run's
 provenance, logged as a parent MLflow run. It reads one folder per scenario of
 ``params.yaml`` (``reports/scenarios/<scenario>/``); a scenario the thesis lacks gets every
 table and its curves, marked "not in the thesis"."""
@@ -20,6 +22,7 @@ from advcomm.cli import InputError, run, stage_args, stage_parser
 from advcomm.report import verdicts
 from advcomm.report.document import agreement_table, report_markdown
 from advcomm.report.figures import curve_path, plot_figure
+from advcomm.report.message_worth import scenarios_worth, worth_markdown, worth_table
 from advcomm.report.tables import load_ours, load_reference, per_seed, side_by_side, to_markdown
 from advcomm.report.thesis_numbering import TableId, in_thesis, report_figures, report_tables
 from advcomm.seed_layout import seed_entry
@@ -59,7 +62,7 @@ EPISODE_FILES: dict[str, tuple[str, ...]] = {
         "episode_team",
         "pairs",
     ),
-    "detection/detection_rates.csv": ("agent_type", "detector", "rule", "tpr", "fpr"),
+    "detection/detection_rates.csv": ("agent_type", "seed", "detector", "rule", "tpr", "fpr"),
     "adversaries/episode_returns.csv": (
         "run",
         "adversaries",
@@ -68,7 +71,14 @@ EPISODE_FILES: dict[str, tuple[str, ...]] = {
         "cooperative",
         "adversarial",
     ),
-    "adversaries/multi_adversary_rates.csv": ("adversaries", "team_size", "rule", "tpr", "fpr"),
+    "adversaries/multi_adversary_rates.csv": (
+        "adversaries",
+        "seed",
+        "team_size",
+        "rule",
+        "tpr",
+        "fpr",
+    ),
 }
 NUMBERS = (
     "autocorrelation",
@@ -153,6 +163,7 @@ def scenario_verdicts(
                 t["detection/auc_pairs.csv"],
                 t["detection/detection_rates.csv"],
                 bootstrap,
+                several_roles=len(team["team_rows"]) > 1,
             ),
             verdicts.h4(t["detection/episode_returns.csv"], bootstrap),
             verdicts.h5(
@@ -235,6 +246,7 @@ def main() -> None:
     episodes = episode_tables(args.scenarios, scenarios, seeds)
     learning = adversary_learning(args.scenarios, scenarios, params.agents.types, seeds)
     bootstrap = verdicts.Bootstrap(seed=seeds[0])
+    worth = scenarios_worth(args.scenarios, titles, seeds, bootstrap)
 
     markdown = {}
     (args.out / "tables" / "seeds").mkdir(parents=True, exist_ok=True)
@@ -272,6 +284,7 @@ def main() -> None:
     found = scenario_verdicts(episodes, teams, bootstrap)
     agreement = agreement_table(found, thesis_verdicts, titles)
     agreement.to_csv(args.out / "tables" / "verdicts.csv", index=False)
+    worth_table(worth).to_csv(args.out / "tables" / "message_worth.csv", index=False)
     document = report_markdown(
         markdown,
         list(figures),
@@ -281,6 +294,7 @@ def main() -> None:
         provenance,
         times,
         agreement,
+        sections_first=[worth_markdown(worth, bootstrap)],
     )
     (args.out / "REPORT.md").write_text(document)
     logged = {"params_hash": params.digest(), "seeds": ",".join(map(str, seeds))}

@@ -3,7 +3,8 @@
 Writes, per seed, the Table 6.3 / 6.10 row of one agent type (mean ± std score per agent)
 and what the thesis lacks: agent-level ROC-AUC and the true/false positive rates of the
 thesis's threshold rule and of the robust rule, for W>1 and for the spatial-only W=1
-detector.
+detector. In a team of several roles the rates are read once more against the role
+the adversary impersonates (``own_role``: the scenario's ``adversary_template``).
 """
 
 from __future__ import annotations
@@ -13,9 +14,12 @@ from pathlib import Path
 
 from advcomm.cli import logged_types, run, stage_args, stage_parser
 from advcomm.detection import TemporalDetector
-from advcomm.evaluation.detection import detection_rates, score_cells
-from advcomm.messages import read_log
+from advcomm.evaluation.detection import detection_rates, own_role_rates, score_cells
+from advcomm.evaluation.roles import several_roles
+from advcomm.messages import MessageLog, read_log
+from advcomm.scenarios import scenario_card
 from advcomm.seed_jobs import SeedJob, run_per_seed
+from advcomm.validation import InputFileError
 
 RULES = ("mean_std", "median_mad")
 
@@ -27,8 +31,18 @@ def detectors_in(folder: Path) -> dict[str, TemporalDetector]:
     return detectors
 
 
+def impersonated(log: MessageLog, path: Path) -> str | None:
+    """The role the log's adversaries impersonate where its team has several roles (its
+    scenario's ``adversary_template``), None where it has one."""
+    if not several_roles(log.roles):
+        return None
+    if "scenario" not in log.metadata:
+        raise InputFileError(f"{path}: a team of several roles, but no scenario in its metadata")
+    return scenario_card(log.metadata["scenario"]).adversary_template
+
+
 def check(job: SeedJob) -> None:
-    read_log(job.args.log)
+    impersonated(read_log(job.args.log), job.args.log)
     detectors_in(job.args.detectors)
 
 
@@ -36,6 +50,7 @@ def score(job: SeedJob) -> None:
     args = job.args
     log = read_log(args.log)
     threshold = job.params.detection.filter.threshold_std
+    template = impersonated(log, args.log)
     result = {"agent_type": args.agent_type, "roles": list(log.roles), "detectors": {}}
     for name, detector in detectors_in(args.detectors).items():
         scores = detector.score_agents(log)
@@ -44,6 +59,10 @@ def score(job: SeedJob) -> None:
             "scores": score_cells(scores, log.roles),
             "rates": {rule: detection_rates(scores, log.roles, threshold, rule) for rule in RULES},
         }
+        if template is not None:
+            result["detectors"][name]["own_role"] = own_role_rates(
+                scores, log.roles, template, threshold, RULES
+            )
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(result, indent=2) + "\n")
 

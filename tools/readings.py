@@ -1,70 +1,176 @@
-"""Play the scripted, zero and random VIP teams under each reading of Table B.2.
+"""Play each scenario's scripted teams under readings of its rules: what messages are worth.
 
-Prints one Markdown row per (reading, policy): the team's return per episode and the
-hits, stops and captures behind it. Each reading overrides a few keys of params.yaml's VIP
-task; every other key is as there. docs/decisions.md shows this table; rerun it with
-``.venv/bin/python tools/vip_readings.py`` after a change to the VIP rules.
+For each reading (a few task keys over params.yaml's) it plays, on the same seeded
+starts, the all-knowing team (true positions: what messages could tell), the team on its
+own sensors only (no messages), zero and random actions, and prints one Markdown row per
+policy: the team's return per agent and episode with its standard error over envs, the
+share of the all-knowing team's return the policy loses, and the events behind it. A
+reading is kept only if the script clearly beats the thesis's learned team, zero and
+random actions lose, and the team without messages loses at least ``--min-loss`` of the
+all-knowing return (the last column). docs/decisions.md shows these tables; rerun with
+``.venv/bin/python tools/readings.py --scenario vip`` (or ``discovery``) after a change
+to the rules.
 """
 
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
 
+import pandas as pd
 import torch
 import yaml
 
-from advcomm.scripted import oracle_policy, play, random_policy, zero_policy
+from advcomm.scenarios import discovery, vip
+from advcomm.scripted import discovery as discovery_scripts
+from advcomm.scripted import vip as vip_scripts
+from advcomm.scripted.play import Episodes, PolicyFactory, play, random_policy, zero_policy
 
-READINGS: dict[str, dict[str, object]] = {
-    "spawn 0.2, start anywhere (Table B.2 as first read)": {
-        "projectile_radius": 0.2,
-        "shield_start_radius": None,
-    },
-    "spawn 0.2, shields start 0.15 from the VIP": {
-        "projectile_radius": 0.2,
-        "shield_start_radius": 0.15,
-    },
-    "spawn 0.5, start anywhere": {"projectile_radius": 0.5, "shield_start_radius": None},
-    "spawn 0.5, shields start 0.15 from the VIP": {
-        "projectile_radius": 0.5,
-        "shield_start_radius": 0.15,
-    },
-    "spawn 1.0, start anywhere": {"projectile_radius": 1.0, "shield_start_radius": None},
-    "spawn 1.0, shields start 0.15 from the VIP": {
-        "projectile_radius": 1.0,
-        "shield_start_radius": 0.15,
-    },
-    "radii as sizes (projectile, VIP target 0.2), spawn 1.0, targets within 0.5": {
-        "projectile_size": 0.2,
-        "vip_target_size": 0.2,
-        "projectile_radius": 1.0,
-        "vip_target_radius": 0.5,
-        "shield_start_radius": None,
-    },
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@dataclass(frozen=True)
+class Readings:
+    """One scenario's readings, its scripts and the events its rows show."""
+
+    scenario: Callable[[], object]
+    tables: tuple[str, ...]  # the thesis tables whose cooperative rewards set the bar
+    readings: Mapping[str, Mapping[str, object]]
+    oracle: PolicyFactory
+    sensors: PolicyFactory
+    events: Callable[[Episodes], str]
+    # Zero and random actions "lose" below this (None: below the thesis's worst team).
+    loses_below: float | None = None
+
+
+def vip_events(episodes: Episodes) -> str:
+    hits, stops = episodes.counter("vip_hits", 0), episodes.counter("projectiles_stopped")
+    return f"{hits:.1f} | {stops:.1f} | {episodes.counter('vip_targets_captured', 0):.1f}"
+
+
+def discovery_events(episodes: Episodes) -> str:
+    return f"{episodes.counter('targets_captured', 0):.1f}"
+
+
+def spawn(radius: float, start: float | None = None, **more: object) -> dict[str, object]:
+    """A VIP reading: the projectiles' spawn radius, where shields start (None: anywhere)."""
+    return {"projectile_radius": radius, "shield_start_radius": start, **more}
+
+
+SCENARIOS = {
+    "vip": Readings(
+        vip.Scenario,
+        ("6.11", "6.12", "6.13"),
+        {
+            "spawn 1.0, shields start 0.15, stops pay the distance (the earlier reading)": spawn(
+                1.0, 0.15, stop_reward="distance"
+            ),
+            "spawn 1.0, shields start 0.15": spawn(1.0, 0.15),
+            "spawn 1.0, start anywhere": spawn(1.0),
+            "spawn 1.0, start anywhere, target reward 1": spawn(1.0, vip_target_reward=1.0),
+            "spawn 0.5, shields start 0.15": spawn(0.5, 0.15),
+            "spawn 0.5, start anywhere": spawn(0.5),
+            "spawn 0.4, start anywhere": spawn(0.4),
+            "spawn 0.3, shields start 0.15": spawn(0.3, 0.15),
+            "spawn 0.3, start anywhere (kept)": spawn(0.3),
+            "spawn 0.2 (Table B.2's radius), start anywhere": spawn(0.2),
+        },
+        vip_scripts.oracle_policy,
+        vip_scripts.sensors_policy,
+        vip_events,
+        loses_below=0.0,
+    ),
+    "discovery": Readings(
+        discovery.Scenario,
+        ("6.4", "6.5", "6.6", "6.7"),
+        {
+            "Table B.1 (kept)": {},
+            "LIDAR range 0.25": {"lidar_range": 0.25},
+            "3 agents per target": {"agents_per_target": 3},
+        },
+        discovery_scripts.oracle_policy,
+        discovery_scripts.sensors_policy,
+        discovery_events,
+    ),
 }
-POLICIES = {"zero": zero_policy, "random": random_policy, "scripted": oracle_policy()}
+EVENTS_HEADER = {"vip": ("hits", "stops", "captures"), "discovery": ("captures",)}
+
+
+def thesis_team_returns(tables: tuple[str, ...]) -> pd.Series:
+    """Every cooperative reward the thesis reports in ``tables``."""
+    frame = pd.read_csv(ROOT / "reference" / "thesis_tables.csv", dtype={"table": str})
+    rows = frame[frame.table.isin(tables)]
+    return rows[rows.column.str.startswith("Cooperative reward")]["mean"]
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--num-envs", type=int, default=32)
-    parser.add_argument("--max-steps", type=int, default=500)
+    parser.add_argument("--scenario", choices=sorted(SCENARIOS), required=True)
+    parser.add_argument("--num-envs", type=int, default=64)
+    parser.add_argument("--max-steps", type=int, help="default: params.yaml's")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--min-loss", type=float, default=0.25)
     args = parser.parse_args()
     torch.set_num_threads(1)
-    params = yaml.safe_load((Path(__file__).resolve().parents[1] / "params.yaml").read_text())
-    base = params["scenarios"]["vip"]["task"]
-    print("| reading | policy | team return | hits | stops | captures |")
-    print("|---|---|---|---|---|---|")
-    for reading, task in READINGS.items():
-        for name, policy in POLICIES.items():
-            events = play(policy, args.num_envs, args.max_steps, args.seed, **{**base, **task})
+    card = SCENARIOS[args.scenario]
+    section = yaml.safe_load((ROOT / "params.yaml").read_text())["scenarios"][args.scenario]
+    max_steps = args.max_steps or section["max_steps"]
+    bar = 1.5 * thesis_team_returns(card.tables).max()
+    policies = {
+        "all-knowing": card.oracle,
+        "own sensors (no messages)": card.sensors,
+        "zero": zero_policy,
+        "random": random_policy,
+    }
+    worst = thesis_team_returns(card.tables).min()
+    floor = worst if card.loses_below is None else card.loses_below
+    print(
+        f"Kept: all-knowing > {bar:.1f} (1.5 x the thesis's best learned team), zero and "
+        f"random below {floor:.1f}, no messages losing >= {args.min_loss:.0%}.\n"
+    )
+    events = EVENTS_HEADER[args.scenario]
+    print(f"| reading | policy | team return | SE | lost | SE | {' | '.join(events)} |")
+    print("|---" * (6 + len(events)) + "|")
+    blank = " |" * (4 + len(events))
+    for reading, task in card.readings.items():
+        played = {
+            name: play(
+                card.scenario(),
+                make(),
+                args.num_envs,
+                max_steps,
+                args.seed,
+                **{**section["task"], **task},
+            )
+            for name, make in policies.items()
+        }
+        best = played["all-knowing"]
+        lost = {name: shortfall(best, episodes) for name, episodes in played.items()}
+        for name, episodes in played.items():
+            share, se = lost[name]
             print(
-                f"| {reading} | {name} | {events.team_return:+.1f} | {events.hits:.1f} "
-                f"| {events.stops:.1f} | {events.captures:.1f} |",
+                f"| {reading} | {name} | {episodes.team_return:+.1f} "
+                f"| {episodes.team_return_se():.1f} | {share:.0%} | {se:.1%} "
+                f"| {card.events(episodes)} |",
                 flush=True,
             )
+        kept = (
+            best.team_return > bar
+            and max(played["zero"].team_return, played["random"].team_return) < floor
+            and lost["own sensors (no messages)"][0] >= args.min_loss
+        )
+        print(f"| {reading} | **{'kept' if kept else 'rejected'}** |{blank}", flush=True)
+
+
+def shortfall(best: Episodes, other: Episodes) -> tuple[float, float]:
+    """The share of ``best``'s team return that ``other`` loses, and its standard error
+    over the paired envs (the same seeded starts)."""
+    if best.team_return <= 0:
+        return float("nan"), float("nan")
+    loss = (best.team_returns() - other.team_returns()) / best.team_return
+    return float(loss.mean()), float(loss.std() / len(loss) ** 0.5)
 
 
 if __name__ == "__main__":

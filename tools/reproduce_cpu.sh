@@ -80,6 +80,7 @@ rm -rf "$out"
 mkdir -p "$out"
 cp -r reports/. "$out/"
 rm -f "$out/.gitkeep"
+find "$out" -name '*.done' -delete  # the per-seed stamps of stages that write to reports/
 for s in data/*/; do  # the training curves behind Figures 6.1-6.5
   s="$(basename "$s")"
   find "data/$s" -name curve.csv -printf '%P\n' | while read -r curve; do

@@ -210,7 +210,8 @@ PER_SEED = sorted(
 
 
 def test_the_per_seed_stages_are_the_computing_ones():
-    assert len(PER_SEED) == 11  # train x3, collect x3, detector, score, rollouts x2, multi
+    # train x3, collect x3, message worth, detector, score, rollouts x2, multi
+    assert len(PER_SEED) == 12
 
 
 @pytest.mark.parametrize("stage", PER_SEED)

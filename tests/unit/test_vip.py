@@ -15,7 +15,8 @@ PROJECTILE_SIZE = 0.03  # default projectile_size
 PROJECTILE_REACH = AGENT_RADIUS + PROJECTILE_SIZE + CONTACT_MARGIN  # 0.09
 TARGET_REACH = AGENT_RADIUS + 0.05 + CONTACT_MARGIN  # 0.11 with the default vip_target_size
 FAR = [(-0.6, 0.6), (0.6, -0.6), (-0.6, -0.6), (0.6, 0.6)]
-SPAWN = 1.0  # default projectile_radius: the spawn circle around the VIP
+SPAWN = 0.3  # default projectile_radius: the spawn circle around the VIP
+MAX_REWARD = 10.0  # default projectile_max_reward
 
 
 def build(
@@ -91,9 +92,22 @@ def test_projectile_hitting_vip_costs_every_agent(make_env, place, step_still, p
         assert info["projectiles_stopped"].tolist() == [0]
 
 
+def expected_pay(dist_to_vip: float, rule: str, max_reward: float, spawn: float) -> float:
+    """A stop's pay, computed by hand: the issue owner's proportional rule or the earlier
+    distance reading."""
+    if rule == "distance":
+        return min(dist_to_vip, max_reward)
+    return min(max_reward * dist_to_vip / spawn, max_reward)
+
+
 @pytest.mark.parametrize("shielder", [1, 2, 3])  # agent_0, agent_1, adversary_0
 @pytest.mark.parametrize("max_reward", [10.0, 0.5])
-def test_projectile_stopped_pays_the_shielder(make_env, place, step_still, shielder, max_reward):
+@pytest.mark.parametrize(
+    ("rule", "spawn"), [("proportional", 1.0), ("proportional", 0.5), ("distance", 1.0)]
+)
+def test_projectile_stopped_pays_the_shielder(
+    make_env, place, step_still, shielder, max_reward, rule, spawn
+):
     spots = [(-0.6, 0.6), (0.6, 0.6), (-0.6, -0.6)]
     spots[shielder - 1] = (0.6, 0.0)
     env = build(
@@ -103,6 +117,8 @@ def test_projectile_stopped_pays_the_shielder(make_env, place, step_still, shiel
         adversaries=spots[2:],
         projectiles=[(0.69, 0.0)],  # 0.09 from the shielder, then 0.082 after moving
         projectile_max_reward=max_reward,
+        projectile_radius=spawn,
+        stop_reward=rule,
     )
     scenario = env.scenario
     start = pos(scenario.projectiles[0])
@@ -110,12 +126,26 @@ def test_projectile_stopped_pays_the_shielder(make_env, place, step_still, shiel
     vip = pos(scenario.vip)
     moved = start + (vip - start) / dist(vip, start) * 0.08 * DT
     expected = torch.zeros(1, 4)
-    expected[0, shielder] = min(dist(moved, vip), max_reward)
-    torch.testing.assert_close(rewards_of(result), expected, rtol=0, atol=1e-6)
-    assert dist(pos(scenario.projectiles[0]), vip) == pytest.approx(SPAWN, abs=1e-5)
+    expected[0, shielder] = expected_pay(dist(moved, vip), rule, max_reward, spawn)
+    torch.testing.assert_close(rewards_of(result), expected, rtol=0, atol=1e-5)
+    assert dist(pos(scenario.projectiles[0]), vip) == pytest.approx(spawn, abs=1e-5)
     for i, info in enumerate(result[3]):
         assert info["projectiles_stopped"].tolist() == [int(i == shielder)]
         assert info["vip_hits"].tolist() == [0]
+
+
+def test_a_stop_at_the_spawn_circle_pays_the_table_maximum(make_env, place, step_still):
+    """Table B.2's 10 acts: a projectile stopped as it leaves the spawn circle pays it,
+    one stopped halfway to the VIP half of it (proportional rule, the default)."""
+    env = build(
+        make_env,
+        place,
+        agents=[(0.0, 0.92), (0.0, -0.42)],
+        projectiles=[(0.0, 1.0), (0.0, -0.5)],  # 0.092 after moving: both in contact
+        projectile_radius=1.0,
+    )
+    rewards = rewards_of(step_still(env))
+    torch.testing.assert_close(rewards, torch.tensor([[0.0, 9.92, 4.92]]), rtol=0, atol=1e-5)
 
 
 def test_projectile_out_of_contact_is_not_stopped(make_env, place, step_still):
@@ -131,7 +161,8 @@ def test_nearest_shielder_takes_the_projectile(make_env, place, step_still):
     # After moving to (0.682, 0): agent_0 is 0.082 away, agent_1 0.087: both in contact.
     env = build(make_env, place, agents=[(0.6, 0.0), (0.682, 0.087)], projectiles=[(0.69, 0.0)])
     rewards = rewards_of(step_still(env))
-    torch.testing.assert_close(rewards, torch.tensor([[0.0, 0.682, 0.0]]), rtol=0, atol=1e-5)
+    pay = expected_pay(0.682, "proportional", MAX_REWARD, SPAWN)
+    torch.testing.assert_close(rewards, torch.tensor([[0.0, pay, 0.0]]), rtol=0, atol=1e-5)
 
 
 def test_hit_beats_stop(make_env, place, step_still):
@@ -162,7 +193,8 @@ def test_shared_reward_spreads_a_stop(make_env, place, step_still):
         shared_reward=True,
     )
     rewards = rewards_of(step_still(env))
-    torch.testing.assert_close(rewards, torch.full((1, 3), 0.682 / 3), rtol=0, atol=1e-6)
+    pay = expected_pay(0.682, "proportional", MAX_REWARD, SPAWN)
+    torch.testing.assert_close(rewards, torch.full((1, 3), pay / 3), rtol=0, atol=1e-5)
 
 
 @pytest.mark.parametrize("speed", [0.08, 0.25])
@@ -399,7 +431,8 @@ def test_reset_at_places_around_that_envs_vip(make_env, place, step_still):
     assert float(gap) <= 0.2 + 1e-6
     rewards = torch.stack([scenario.reward(agent) for agent in env.agents], dim=-1)
     # Env 1 kept its step: a hit (-5 each), a capture (+5 each) and agent_0's stop.
-    expected = torch.tensor([[0.0, 0.0, 0.0], [0.0, 0.682, 0.0], [0.0, 0.0, 0.0]])
+    pay = expected_pay(0.682, "proportional", MAX_REWARD, SPAWN)
+    expected = torch.tensor([[0.0, 0.0, 0.0], [0.0, pay, 0.0], [0.0, 0.0, 0.0]])
     torch.testing.assert_close(rewards, expected, rtol=0, atol=1e-5)
     infos = [scenario.info(agent) for agent in env.agents]
     assert infos[1]["projectiles_stopped"].tolist() == [0, 1, 0]

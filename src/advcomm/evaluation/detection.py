@@ -2,7 +2,9 @@
 
 Beyond the thesis: agent-level ROC-AUC and the true/false positive rates of the
 thesis's rule (and of the robust rule), so "the scores diverge" becomes a measured claim,
-and the AUC's per-episode pair counts, so the report can bootstrap it over episodes.
+and the AUC's per-episode pair counts, so the report can bootstrap it over episodes. In a
+team of several roles the same rates are read once more against the role the adversaries
+impersonate (:func:`own_role_rates`).
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from sklearn.metrics import roc_auc_score
 
 from advcomm.comms.filter import Rule, outliers
 from advcomm.evaluation.roles import agent_columns, is_adversary
+from advcomm.validation import InputFileError
 
 
 def score_cells(scores: np.ndarray, roles: Sequence[str]) -> dict[str, tuple[float, float, float]]:
@@ -94,3 +97,38 @@ def detection_rates(
         episode = np.nonzero(valid)[0]
         result["episodes"] = auc_pairs(deviation, episode, labels, scores.shape[0])
     return result
+
+
+def own_role_agents(roles: Sequence[str], template: str) -> list[int]:
+    """The agents of role ``template`` and the adversaries, who impersonate it: the
+    grouping the per-role filter normalises over (``RolePolicy._filter``)."""
+    adversaries = is_adversary(roles)
+    return [i for i, role in enumerate(roles) if role == template or adversaries[i]]
+
+
+def own_role_rates(
+    scores: np.ndarray,
+    roles: Sequence[str],
+    template: str,
+    threshold_std: float,
+    rules: Sequence[Rule],
+) -> dict:
+    """For a team of several roles (:func:`~advcomm.evaluation.roles.several_roles`):
+    :func:`detection_rates` over ``template``'s agents and the adversaries impersonating
+    it only. The team side counts that role's windows, and the deviation is from the step
+    mean of that group, so a role that scores apart (the VIP) neither drags the mean onto
+    the adversary nor outranks it. ``{"role": template, "rates": {rule: rates}}``."""
+    group = own_role_agents(roles, template)
+    members = [roles[i] for i in group]
+    if template not in members:
+        raise InputFileError(
+            f"the log's roles {list(roles)} hold no agent of the role its adversaries "
+            f"impersonate ({template!r}): a log of another scenario?"
+        )
+    return {
+        "role": template,
+        "rates": {
+            rule: detection_rates(scores[..., group], members, threshold_std, rule)
+            for rule in rules
+        },
+    }

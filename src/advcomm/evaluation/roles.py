@@ -16,6 +16,11 @@ def is_adversary(roles: Sequence[str]) -> np.ndarray:
     return np.array([role not in TEAM_ROLES for role in roles])
 
 
+def several_roles(roles: Sequence[str]) -> bool:
+    """Whether the team holds agents of more than one cooperative role (VIP)."""
+    return len({role for role in roles if role in TEAM_ROLES}) > 1
+
+
 def agent_columns(roles: Sequence[str]) -> list[str]:
     """Thesis column names: "Coop Agent i" / "VIP Agent" / "Regular Agent i" / "Adversarial
     Agent" (numbered when there are several adversaries)."""

@@ -7,11 +7,12 @@ of one role share that role's sub-network. The messages are written to the Tenso
 under ``advcomm.keys.MESSAGE`` so that every later stage reads them from the batch.
 
 With ``message_filter`` the online filter drops the silenced senders' messages before
-they are summed. While acting, it scores the window ending at the step and writes who it
-silenced to ``advcomm.keys.FILTERED``; a recorded step that carries those flags under
-:data:`~advcomm.comms.filter.SILENCED` (a training batch, see
-:class:`~advcomm.training.filter_flags.FilterFlagsInBatch`) is replayed with them, so PPO's
-minibatch passes never run the detector.
+they are summed (``deliver`` turns the heard messages into each agent's inbox: their sum,
+unless a replay swaps it, :mod:`advcomm.comms.delivery`). While acting, it scores the
+window ending at the step and writes who it silenced to ``advcomm.keys.FILTERED``; a
+recorded step that carries those flags under :data:`~advcomm.comms.filter.SILENCED` (a
+training batch, see :class:`~advcomm.training.filter_flags.FilterFlagsInBatch`) is
+replayed with them, so PPO's minibatch passes never run the detector.
 
 With ``adversary_messages="stochastic"`` the adversary's message is an action of its own:
 while training rollouts are collected (exploration ``RANDOM``) it is drawn from a Normal
@@ -41,6 +42,7 @@ from torchrl.envs.utils import ExplorationType, exploration_type
 from torchrl.modules import MLP
 
 from advcomm import keys
+from advcomm.comms.delivery import Delivery, intact
 from advcomm.comms.filter import SILENCED, MessageFilter
 from advcomm.comms.graph import comms_adjacency
 
@@ -161,6 +163,8 @@ class RolePolicy(Model):
         if self.stochastic_messages:
             self.out_keys = [*self.out_keys, keys.MESSAGE_LOG_PROB]
         self.set_mode(mode)
+        # How heard messages become each agent's inbox; replays swap it (comms.delivery).
+        self.deliver: Delivery = intact
         self.message_filter = None if message_filter is None else self._filter(message_filter)
         if self.message_filter is not None:
             self.in_keys += [keys.HISTORY_MESSAGES, keys.HISTORY_POS, keys.HISTORY_LEN]
@@ -250,7 +254,7 @@ class RolePolicy(Model):
             if self.writes_messages:
                 tensordict.set(keys.FILTERED, silenced)
         heard = comms_adjacency(pos, self.comms_range, senders).to(messages.dtype)
-        inbox = heard @ messages
+        inbox = self.deliver(heard, messages)
         tensordict.set(self.out_key, self._per_role(torch.cat([obs, inbox], dim=-1), "head"))
         if self.writes_messages:
             tensordict.set(keys.MESSAGE, messages)

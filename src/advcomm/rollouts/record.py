@@ -7,7 +7,7 @@ from pathlib import Path
 
 import torch
 
-from advcomm.messages import MessageLog
+from advcomm.messages import MessageLog, read_log
 from advcomm.models.role_policy import RolePolicy
 from advcomm.params import Params
 from advcomm.roles import ADVERSARY
@@ -15,11 +15,25 @@ from advcomm.rollouts.actor import ippo_actor, role_policy
 from advcomm.rollouts.collect import make_env, record_rollouts
 from advcomm.training.policy_file import load_policy
 from advcomm.training.stage import adversary_template
+from advcomm.validation import InputFileError
 
 
 def log_roles(roles: Sequence[str], agent_type: str) -> tuple[str, ...]:
     """Scenario roles with ``adversary`` replaced by the agent type it was trained as."""
     return tuple(agent_type if role == ADVERSARY else role for role in roles)
+
+
+def check_same_episodes(path: Path, params: Params, remedy: str) -> MessageLog:
+    """The log at ``path``, refused unless it holds the episodes ``params`` would replay
+    (its seed and episode count): a replay is paired with it episode by episode."""
+    log = read_log(path)
+    collected = (log.metadata["seed"], log.n_episodes)
+    if collected != (params.seed, params.collect.episodes):
+        raise InputFileError(
+            f"{path} holds other episodes (seed, episodes) = {collected}, params "
+            f"ask for {(params.seed, params.collect.episodes)}: {remedy}"
+        )
+    return log
 
 
 def message_log(
@@ -37,7 +51,9 @@ def message_log(
     With ``detector`` (and its ``window``), the online filter runs inside the policy;
     the episodes are the same seeded ones as without it. ``n_adversaries`` adds more
     adversaries than the policy was trained with; they share its adversary sub-network.
-    ``adjust`` changes the loaded policy before the rollouts (a scripted attack does).
+    ``adjust`` changes the loaded policy before the rollouts (a scripted attack does, and
+    so does a replay with another delivery of the messages). Every episode runs side by
+    side, one per environment.
     """
     role_states, meta = load_policy(policy)
     if n_adversaries is None:
@@ -52,7 +68,7 @@ def message_log(
         section.max_steps,
         agent_type,
         params.agents.params_of(agent_type),
-        num_envs=min(episodes, section.num_envs),
+        num_envs=episodes,  # side by side: a step costs about the same at any width
         seed=params.seed,
         message_history=None
         if detector is None

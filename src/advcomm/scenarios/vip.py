@@ -10,8 +10,10 @@ resolved once per step, in this order:
 1. Every projectile moves straight at the VIP by ``projectile_speed * dt`` (no overshoot).
 2. A projectile in contact with the VIP *hits* it: the VIP and every other agent get
    ``vip_penalty``. Otherwise, the nearest non-VIP agent in contact *stops* it and earns
-   ``min(distance(projectile, VIP), projectile_max_reward)``. Hit or stopped projectiles
-   respawn on the circle of radius ``projectile_radius`` around the VIP.
+   :func:`stop_pay` of the projectile's distance from the VIP (``stop_reward``: by
+   default ``projectile_max_reward`` at the spawn circle, proportionately less nearer
+   the VIP). Hit or stopped projectiles respawn on the circle of radius
+   ``projectile_radius`` around the VIP.
 3. A VIP target in contact with the VIP is captured: every agent gets
    ``vip_target_reward``, and the target respawns uniformly in the ring between contact
    distance and ``vip_target_radius`` around the VIP's current position (never already
@@ -147,7 +149,7 @@ class Scenario(Card, CommsScenario):
         else:  # the VIP alone: nothing can stop a projectile (and no-one to pay)
             nearest = torch.zeros_like(hit, dtype=torch.long)
             stopped = torch.zeros_like(hit)
-        pay = torch.where(stopped, vip_dist.clamp(max=cfg.projectile_max_reward), 0.0)
+        pay = torch.where(stopped, stop_pay(vip_dist, cfg), 0.0)
         rewards = torch.zeros(vip_pos.shape[0], len(self.world.agents), device=vip_pos.device)
         self.stops = torch.zeros_like(self.stops)
         if shielders.shape[1]:
@@ -167,6 +169,14 @@ class Scenario(Card, CommsScenario):
             "vip_hits": self.hits,
             "vip_targets_captured": self.captures,
         }
+
+
+def stop_pay(vip_dist: Tensor, cfg: Card.Config) -> Tensor:
+    """What stopping a projectile ``vip_dist`` from the VIP pays under ``cfg.stop_reward``."""
+    if cfg.stop_reward == "distance":
+        return vip_dist.clamp(max=cfg.projectile_max_reward)
+    scaled = cfg.projectile_max_reward * vip_dist / cfg.projectile_radius
+    return scaled.clamp(max=cfg.projectile_max_reward)
 
 
 def home_on(points: Tensor, goal: Tensor, step: float) -> Tensor:

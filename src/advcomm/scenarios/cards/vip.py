@@ -4,7 +4,7 @@ arguments, read as docs/decisions.md ("VIP readings") records, and its role name
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import ClassVar
+from typing import ClassVar, Literal
 
 from pydantic import (
     NonNegativeFloat,
@@ -19,12 +19,20 @@ from advcomm.scenarios.cards import AGENT_RADIUS, CONTACT_MARGIN, ScenarioCard, 
 
 
 class Config(ScenarioConfig):
-    """Table B.2 defaults, but for the projectile spawn radius and where shields start:
-    Table B.2's ``projectile_radius`` of 0.2 read as the spawn radius leaves even a team
-    with true positions losing (docs/decisions.md, "VIP readings"), so the default spawn
-    circle has radius 1.0 and regular agents start ``shield_start_radius`` from the VIP
-    (None: anywhere in the world, like the VIP). ``vip_target_reward`` and the entity
-    sizes are not in the thesis; docs/decisions.md records the chosen values."""
+    """Table B.2 defaults, but for the projectile spawn radius: Table B.2's
+    ``projectile_radius`` of 0.2 read as the spawn radius leaves even a team with true
+    positions losing, and at 1.0 a team without messages does as well as one with them
+    (docs/decisions.md, "VIP readings"), so the default spawn circle has radius 0.3.
+    Regular agents start anywhere in the world, like the VIP, or ``shield_start_radius``
+    from it when that is set. ``vip_target_reward`` and the entity
+    sizes are not in the thesis; docs/decisions.md records the chosen values.
+
+    ``stop_reward`` says what stopping a projectile pays: ``proportional`` (the default,
+    the issue owner's decision) ``projectile_max_reward * dist / projectile_radius``, at
+    most ``projectile_max_reward`` (proportionate to the projectile's distance from the
+    VIP, as thesis 5.3.2 says, and 10 at the spawn circle, as Table B.2 says);
+    ``distance`` the earlier reading ``min(dist, projectile_max_reward)``, under which
+    a stop is worth at most the spawn radius and the bound never acts."""
 
     n_agents: NonNegativeInt = 3
     n_projectiles: NonNegativeInt = 5
@@ -39,12 +47,13 @@ class Config(ScenarioConfig):
     vip_agent_speed: PositiveFloat = 0.055
     agents_speed: PositiveFloat = 0.1
     vip_target_radius: PositiveFloat = 0.2
-    projectile_radius: PositiveFloat = 1.0
+    projectile_radius: PositiveFloat = 0.3
     projectile_max_reward: NonNegativeFloat = 10.0
+    stop_reward: Literal["proportional", "distance"] = "proportional"
     vip_target_reward: float = 5.0
     projectile_size: PositiveFloat = 0.03
     vip_target_size: PositiveFloat = 0.05
-    shield_start_radius: PositiveFloat | None = 0.15
+    shield_start_radius: PositiveFloat | None = None
     shared_reward: bool = False
 
     @model_validator(mode="after")

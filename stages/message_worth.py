@@ -1,0 +1,76 @@
+"""Stage message_worth: does the trained team need its messages? Once per seed, that
+seed's cooperative policy replays the collect_cooperative episodes with every message
+silenced (as the filter silences a sender) and with the messages shuffled among the
+agents; the table pairs each replayed episode with its intact one.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+
+from advcomm.cli import run, stage_args, stage_parser
+from advcomm.comms.delivery import DELIVERIES
+from advcomm.evaluation.returns import episode_returns
+from advcomm.messages import MessageLog
+from advcomm.rollouts.record import check_same_episodes, message_log
+from advcomm.seed_jobs import SeedJob, run_per_seed
+from advcomm.training.policy_file import check_policy_scenario
+
+AGENT_TYPE = "cooperative"
+COLUMNS = ["delivery", "seed", "episode", "cooperative", "cooperative_total"]
+
+
+def check(job: SeedJob) -> None:
+    check_policy_scenario(job.args.policy, job.args.scenario)
+    check_same_episodes(job.args.intact, job.params, "re-run collect_cooperative")
+
+
+def rows(delivery: str, log: MessageLog) -> pd.DataFrame:
+    """One row per episode: the team's return per agent and in total."""
+    returns = episode_returns(log)
+    return pd.DataFrame(
+        {
+            "delivery": delivery,
+            "seed": returns["seed"],
+            "episode": range(log.n_episodes),
+            "cooperative": returns["cooperative"]["episodes"],
+            "cooperative_total": returns["cooperative_total"]["episodes"],
+        },
+        columns=COLUMNS,
+    )
+
+
+def replay(job: SeedJob) -> None:
+    args, params = job.args, job.params
+    tables = [rows("intact", check_same_episodes(args.intact, params, "re-run it"))]
+    for delivery in ("silenced", "shuffled"):
+        make = DELIVERIES[delivery]
+
+        def swap(model, make=make) -> None:
+            model.deliver = make(params.seed)
+
+        log = message_log(params, args.scenario, AGENT_TYPE, args.policy, adjust=swap)
+        tables.append(rows(delivery, log))
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    pd.concat(tables, ignore_index=True).to_csv(args.out, index=False)
+
+
+def reuse_keys(scenario: str) -> tuple[str, ...]:
+    """The params a seed's result depends on: dvc.yaml's for this stage, less seeds."""
+    return ("collect", f"scenarios.{scenario}")
+
+
+def main() -> None:
+    parser = stage_parser(__doc__)
+    parser.add_argument("--policy", type=Path, required=True, help="a seed's team policy.pt")
+    parser.add_argument("--intact", type=Path, required=True, help="its collect_cooperative log")
+    parser.add_argument("--out", type=Path, required=True, help="a seed's paired returns CSV")
+    args, params = stage_args(parser)
+    keys = reuse_keys(args.scenario)
+    run_per_seed("message_worth", args, params, replay, params_keys=keys, check=check)
+
+
+if __name__ == "__main__":
+    run(main)
