@@ -15,6 +15,7 @@ from torchrl.data import Composite, Unbounded
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from advcomm import keys
+from advcomm.comms.delivery import DELIVERIES
 from advcomm.comms.filter import SILENCED
 from advcomm.detection import make_detector
 from advcomm.models.role_policy import ADVERSARY, RolePolicy, RolePolicyConfig
@@ -673,3 +674,16 @@ def test_the_log_weight_adds_the_message_log_prob_change(monkeypatch):
 def test_an_unknown_message_mode_is_refused():
     with pytest.raises(ValueError, match="unknown adversary_messages 'noisy'"):
         make_model(STOCHASTIC_ROLES, adversary_messages="noisy")
+
+
+def test_a_policy_with_messages_silenced_acts_as_one_that_hears_nobody():
+    roles = ("vip", "regular", "regular", "adversary")
+    obs = random_obs(4)
+    hearing = make_model(roles)
+    hearing.deliver = DELIVERIES["silenced"](0)
+    alone = make_model(roles, comms_range=1e-6)  # the same weights (seed), nobody in range
+    td = make_td(obs, close_together(4))
+    silenced_logits = hearing(td.clone()).get(LOGITS)
+    torch.testing.assert_close(silenced_logits, alone(td.clone()).get(LOGITS))
+    intact_logits = make_model(roles)(td.clone()).get(LOGITS)
+    assert not torch.allclose(silenced_logits, intact_logits)
