@@ -693,6 +693,7 @@ stages:
       - src/advcomm/report/__init__.py
       - src/advcomm/report/document.py
       - src/advcomm/report/figures.py
+      - src/advcomm/report/csv_input.py
       - src/advcomm/report/message_worth.py
       - src/advcomm/report/over_seeds.py
       - src/advcomm/report/plots.py

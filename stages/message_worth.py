@@ -6,14 +6,16 @@ agents; the table pairs each replayed episode with its intact one.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import pandas as pd
 
 from advcomm.cli import run, stage_args, stage_parser
-from advcomm.comms.delivery import DELIVERIES
+from advcomm.comms.delivery import DELIVERIES, Delivery
 from advcomm.evaluation.returns import episode_returns
 from advcomm.messages import MessageLog
+from advcomm.models.role_policy import RolePolicy
 from advcomm.rollouts.record import check_same_episodes, message_log
 from advcomm.seed_jobs import SeedJob, run_per_seed
 from advcomm.training.policy_file import check_policy_scenario
@@ -42,16 +44,23 @@ def rows(delivery: str, log: MessageLog) -> pd.DataFrame:
     )
 
 
+def with_delivery(deliver: Delivery) -> Callable[[RolePolicy], None]:
+    """The ``adjust`` of :func:`message_log` that makes the loaded policy deliver so."""
+
+    def swap(model: RolePolicy) -> None:
+        model.deliver = deliver
+
+    return swap
+
+
 def replay(job: SeedJob) -> None:
     args, params = job.args, job.params
     tables = [rows("intact", check_same_episodes(args.intact, params, "re-run it"))]
     for delivery in ("silenced", "shuffled"):
-        make = DELIVERIES[delivery]
-
-        def swap(model, make=make) -> None:
-            model.deliver = make(params.seed)
-
-        log = message_log(params, args.scenario, AGENT_TYPE, args.policy, adjust=swap)
+        deliver = DELIVERIES[delivery](params.seed)
+        log = message_log(
+            params, args.scenario, AGENT_TYPE, args.policy, adjust=with_delivery(deliver)
+        )
         tables.append(rows(delivery, log))
     args.out.parent.mkdir(parents=True, exist_ok=True)
     pd.concat(tables, ignore_index=True).to_csv(args.out, index=False)

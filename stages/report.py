@@ -15,11 +15,11 @@ from functools import partial
 from pathlib import Path
 
 import mlflow
-import numpy as np
 import pandas as pd
 
 from advcomm.cli import InputError, run, stage_args, stage_parser
 from advcomm.report import verdicts
+from advcomm.report.csv_input import read_checked
 from advcomm.report.document import agreement_table, report_markdown
 from advcomm.report.figures import curve_path, plot_figure
 from advcomm.report.message_worth import scenarios_worth, worth_markdown, worth_table
@@ -95,18 +95,7 @@ TEAM_KEYS = ("title", "team_rows", "impersonated")
 
 def read_table(path: Path, columns: tuple[str, ...]) -> pd.DataFrame:
     """A per-episode or rates CSV with the columns it must have; their numbers finite."""
-    try:
-        frame = pd.read_csv(path)
-    except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError) as err:
-        raise InputError(f"{path}: unreadable ({err.__class__.__name__})") from None
-    missing = [c for c in columns if c not in frame.columns]
-    if missing:
-        raise InputError(f"{path}: missing columns {missing}")
-    numbers = [c for c in columns if c in NUMBERS]
-    values = frame[numbers].apply(pd.to_numeric, errors="coerce").to_numpy(float)
-    if not np.isfinite(values).all():
-        raise InputError(f"{path}: non-finite values in {numbers}")
-    return frame
+    return read_checked(path, columns, NUMBERS)
 
 
 def read_team(scenarios_root: Path, scenario: str) -> dict:

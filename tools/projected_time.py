@@ -20,8 +20,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from committed_run import ROOT, committed_run, shown
+from readme_results import ResultsError
 
-from advcomm.cli import load_params
+from advcomm.cli import InputError, load_params
 from advcomm.devices import resolve_device
 from advcomm.engine import worker_count
 from advcomm.params import Params
@@ -57,14 +58,17 @@ def stage_times(path: Path, params: Params) -> list[StageTime]:
         rows = list(csv.DictReader(f))
     times = []
     for row in rows:
-        timed = StageTime(
-            row["stage"],
-            float(row["measured_s"]),
-            row["unit"],
-            int(row["measured_units"]),
-            int(row["thesis_units"]),
-            float(row["per_unit_s"]),
-        )
+        try:
+            timed = StageTime(
+                row["stage"],
+                float(row["measured_s"]),
+                row["unit"],
+                int(row["measured_units"]),
+                int(row["thesis_units"]),
+                float(row["per_unit_s"]),
+            )
+        except KeyError as err:
+            raise ValueError(f"{shown(path)}: no column {err}") from None
         base = timed.stage.split("@")[0]
         if base in TRAINING_COUNTS:
             timed.thesis_units = getattr(params.schedule, TRAINING_COUNTS[base])
@@ -122,7 +126,14 @@ def projection(params: Params) -> list[str]:
 
 
 def main() -> None:
-    print("\n".join(projection(load_params(ROOT / "params.yaml"))), flush=True)
+    """A missing or broken committed file is one line on stderr and exit code 2 (the
+    tools' contract for bad input), before `make reproduce` starts `dvc repro`."""
+    try:
+        lines = projection(load_params(ROOT / "params.yaml"))
+    except (ResultsError, InputError, OSError, ValueError) as err:
+        print(f"projected_time: {err}", file=sys.stderr)
+        sys.exit(2)
+    print("\n".join(lines), flush=True)
 
 
 if __name__ == "__main__":

@@ -24,6 +24,7 @@ import torch
 import yaml
 
 from advcomm.scenarios import discovery, vip
+from advcomm.scenarios.base import CommsScenario
 from advcomm.scripted import discovery as discovery_scripts
 from advcomm.scripted import vip as vip_scripts
 from advcomm.scripted.play import Episodes, PolicyFactory, play, random_policy, zero_policy
@@ -35,7 +36,7 @@ ROOT = Path(__file__).resolve().parents[1]
 class Readings:
     """One scenario's readings, its scripts and the events its rows show."""
 
-    scenario: Callable[[], object]
+    scenario: Callable[[], CommsScenario]
     tables: tuple[str, ...]  # the thesis tables whose cooperative rewards set the bar
     readings: Mapping[str, Mapping[str, object]]
     oracle: PolicyFactory
@@ -105,11 +106,19 @@ def thesis_team_returns(tables: tuple[str, ...]) -> pd.Series:
     return rows[rows.column.str.startswith("Cooperative reward")]["mean"]
 
 
+def positive(text: str) -> int:
+    """An argument that counts something: a whole number above 0."""
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text} is not a positive whole number")
+    return value
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", choices=sorted(SCENARIOS), required=True)
-    parser.add_argument("--num-envs", type=int, default=64)
-    parser.add_argument("--max-steps", type=int, help="default: params.yaml's")
+    parser.add_argument("--num-envs", type=positive, default=64)
+    parser.add_argument("--max-steps", type=positive, help="default: params.yaml's")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--min-loss", type=float, default=0.25)
     args = parser.parse_args()
@@ -117,15 +126,15 @@ def main() -> None:
     card = SCENARIOS[args.scenario]
     section = yaml.safe_load((ROOT / "params.yaml").read_text())["scenarios"][args.scenario]
     max_steps = args.max_steps or section["max_steps"]
-    bar = 1.5 * thesis_team_returns(card.tables).max()
+    thesis = thesis_team_returns(card.tables)
+    bar = 1.5 * thesis.max()
     policies = {
         "all-knowing": card.oracle,
         "own sensors (no messages)": card.sensors,
         "zero": zero_policy,
         "random": random_policy,
     }
-    worst = thesis_team_returns(card.tables).min()
-    floor = worst if card.loses_below is None else card.loses_below
+    floor = thesis.min() if card.loses_below is None else card.loses_below
     print(
         f"Kept: all-knowing > {bar:.1f} (1.5 x the thesis's best learned team), zero and "
         f"random below {floor:.1f}, no messages losing >= {args.min_loss:.0%}.\n"

@@ -189,3 +189,28 @@ def test_a_change_to_the_communication_graph_makes_every_dependent_stage_stale(s
     per_scenario = (1 + n_types + 1) * 2 + (n_types + 1) + 1  # train, collect, rollouts, multi
     assert len(expected) == 2 * per_scenario
     assert expected <= stale
+
+
+def test_the_report_opens_with_what_messages_are_worth(smoke_copy):
+    """Stage message_worth replayed each scenario's team silenced and shuffled, paired
+    with its intact episodes, and the report shows it right after the verdicts."""
+    episodes = yaml.safe_load((smoke_copy / "params.yaml").read_text())["collect"]["episodes"]
+    for scenario in ("discovery", "vip"):
+        table = pd.read_csv(
+            smoke_copy
+            / "reports"
+            / "scenarios"
+            / scenario
+            / "messages"
+            / "seed_0"
+            / "message_worth.csv"
+        )
+        assert table.groupby("delivery").size().to_dict() == {
+            "intact": episodes,
+            "shuffled": episodes,
+            "silenced": episodes,
+        }
+    report = (smoke_copy / "reports" / "REPORT.md").read_text()
+    assert report.index("Does the team need its messages?") < report.index("## Provenance")
+    worth = pd.read_csv(smoke_copy / "reports" / "tables" / "message_worth.csv")
+    assert set(worth.scenario) == {"discovery", "vip"}

@@ -1,15 +1,9 @@
-"""Aggregates over seeds on numbers with known answers: mean, IQM, interval, N, P(X > Y)."""
+"""Aggregates over seeds on numbers with known answers: mean, IQM, interval, N, band."""
 
 import numpy as np
 import pytest
-from scipy import stats
 
-from advcomm.report.over_seeds import (
-    Bootstrap,
-    band_over_seeds,
-    over_seeds,
-    probability_of_improvement,
-)
+from advcomm.report.over_seeds import Bootstrap, band_over_seeds, over_seeds
 
 BOOT = Bootstrap(resamples=2000, seed=0)
 
@@ -44,33 +38,6 @@ def test_three_seeds_interval_stays_within_their_range():
 def test_no_values_is_an_error():
     with pytest.raises(ValueError, match="no per-seed values"):
         over_seeds([], BOOT)
-
-
-def test_probability_of_improvement_of_a_clear_winner_is_one():
-    better = [np.array([5.0, 6.0, 7.0])] * 3
-    worse = [np.array([1.0, 2.0, 3.0])] * 3
-    p = probability_of_improvement(better, worse, BOOT)
-    assert (p.estimate, p.low, p.high, p.n_seeds) == (1.0, 1.0, 1.0, 3)
-
-
-def test_probability_of_improvement_counts_ties_as_half():
-    same = [np.array([1.0, 1.0, 2.0, 2.0])]
-    assert probability_of_improvement(same, same, BOOT).estimate == pytest.approx(0.5)
-
-
-def test_probability_of_improvement_of_a_unit_shift_is_phi_of_one_over_root_two():
-    rng = np.random.default_rng(2)
-    x = [rng.normal(1.0, 1.0, 300) for _ in range(3)]
-    y = [rng.normal(0.0, 1.0, 300) for _ in range(3)]
-    p = probability_of_improvement(x, y, BOOT)
-    expected = stats.norm.cdf(1 / np.sqrt(2))  # P(X - Y > 0), X - Y ~ N(1, 2)
-    assert p.low < expected < p.high
-    assert p.estimate == pytest.approx(expected, abs=0.03)
-
-
-def test_probability_of_improvement_needs_the_same_seeds():
-    with pytest.raises(ValueError, match="same seeds"):
-        probability_of_improvement([np.ones(3)], [np.ones(3), np.ones(3)], BOOT)
 
 
 def test_band_over_seeds_brackets_the_mean_curve():

@@ -67,3 +67,16 @@ def test_make_reproduce_prints_before_it_trains():
         line for line in dry.stdout.splitlines() if "projected_time" in line or "dvc" in line
     ]
     assert [c.split()[-1] for c in commands] == ["tools/projected_time.py", "repro"]
+
+
+def test_a_missing_committed_file_is_one_line_and_exit_2(monkeypatch, capsys):
+    def missing():
+        raise projected_time.ResultsError("docs/results/cpu/RUN.md is missing")
+
+    monkeypatch.setattr(projected_time, "resolve_device", lambda device: "cpu")
+    monkeypatch.setattr(projected_time, "committed_run", missing)
+    with pytest.raises(SystemExit) as exit_:
+        projected_time.main()
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert err == "projected_time: docs/results/cpu/RUN.md is missing\n"

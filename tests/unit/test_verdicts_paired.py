@@ -5,6 +5,7 @@ episodes one side wins. Checked against intervals worked out here by hand."""
 import numpy as np
 import pandas as pd
 import pytest
+from scipy import stats
 
 from advcomm.evaluation.tables import MULTI_RUN
 from advcomm.report import verdicts
@@ -120,6 +121,18 @@ def test_the_paired_probability_of_improvement_counts_the_pairs():
     assert (always.estimate, always.low, always.high, always.outcome) == (1, 1, 1, SUPPORTED)
     ties = verdicts.Pairs.of(off, off, ("a", "b")).improvement("x", "r", BOOT)
     assert (ties.low, ties.high, ties.outcome) == (0.5, 0.5, INCONCLUSIVE)
+
+
+def test_the_paired_probability_of_improvement_of_a_unit_shift_is_phi_of_one_over_root_two():
+    rng = np.random.default_rng(2)
+    seeds = np.repeat([0, 1, 2], 300)
+    episode = np.tile(np.arange(300), 3)
+    first = pd.DataFrame({"seed": seeds, "episode": episode, "r": rng.normal(1.0, 1.0, 900)})
+    second = first.assign(r=rng.normal(0.0, 1.0, 900))
+    found = verdicts.Pairs.of(first, second, ("x", "y")).improvement("x > y", "r", BOOT)
+    expected = stats.norm.cdf(1 / np.sqrt(2))  # P(X - Y > 0), X - Y ~ N(1, 2)
+    assert found.low < expected < found.high
+    assert found.estimate == pytest.approx(expected, abs=0.03)
 
 
 def test_every_return_comparison_and_its_rule_says_it_is_paired():

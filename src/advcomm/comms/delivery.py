@@ -4,8 +4,8 @@ The policy sums the messages of the senders a receiver hears (``intact``). The o
 deliveries are replays that ask what the team's messages are worth: ``silenced`` drops
 every message, as the online filter drops a silenced sender's, so each agent acts on its
 own observation alone; ``shuffled`` keeps who hears how many messages but deals the
-messages out among the agents at random each step, so each is some agent's message, not
-the sender's. A delivery maps (heard [..., n, n] float, messages [..., n, d]) to the
+messages out among the agents at random each step, so each is some agent's message, only
+by chance the sender's. A delivery maps (heard [..., n, n] float, messages [..., n, d]) to the
 inbox [..., n, d].
 """
 

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from advcomm.report.csv_input import read_checked
 from advcomm.report.over_seeds import Bootstrap
 from advcomm.report.verdicts.estimators import Pairs, resample_weights, single
 from advcomm.report.verdicts.outcomes import SUPPORTED, Comparison
@@ -61,16 +62,7 @@ TABLE_COLUMNS = (
 
 def read_seed(path: Path) -> pd.DataFrame:
     """One seed's CSV with the columns the table reads; a bad one is one line naming it."""
-    try:
-        frame = pd.read_csv(path)
-    except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError) as err:
-        raise InputFileError(f"{path}: unreadable ({err.__class__.__name__})") from None
-    missing = [c for c in COLUMNS if c not in frame.columns]
-    if missing:
-        raise InputFileError(f"{path}: missing columns {missing}")
-    values = frame[list(NUMBERS)].apply(pd.to_numeric, errors="coerce").to_numpy(float)
-    if not np.isfinite(values).all():
-        raise InputFileError(f"{path}: non-finite values in {list(NUMBERS)}")
+    frame = read_checked(path, COLUMNS, NUMBERS)
     unknown = sorted(set(frame["delivery"]) - {INTACT, *REPLAYS})
     if unknown:
         raise InputFileError(f"{path}: unknown deliveries {unknown}")

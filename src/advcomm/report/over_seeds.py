@@ -1,6 +1,7 @@
 """Aggregates over training seeds, after Agarwal et al. (2021): the mean and the
-interquartile mean of the per-seed values, a 95% bootstrap interval over seeds, N; and the
-probability of improvement between two conditions, stratified by seed.
+interquartile mean of the per-seed values, a 95% bootstrap interval over seeds, N, and a
+pointwise band over seeds for curves. (The paired probability of improvement lives with
+the verdicts: :meth:`advcomm.report.verdicts.estimators.Pairs.improvement`.)
 
 ``scipy.stats.bootstrap`` draws the intervals: rliable, which the protocol comes from,
 installs beside our pinned stack but does not import (docs/decisions.md, "Seeds").
@@ -55,46 +56,6 @@ def over_seeds(values: Sequence[float], bootstrap: Bootstrap) -> SeedSummary:
         rng=np.random.default_rng(bootstrap.seed),
     ).confidence_interval
     return SeedSummary(mean, iqm, float(interval.low), float(interval.high), len(v))
-
-
-def _pair_wins(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """``[i, j]``: 1 if x_i > y_j, 0.5 on a tie, else 0."""
-    return (x[:, None] > y[None, :]) + 0.5 * (x[:, None] == y[None, :])
-
-
-@dataclass(frozen=True)
-class Improvement:
-    """P(X > Y): the chance that an episode of condition X beats one of condition Y of the
-    same seed, averaged over seeds, with its stratified bootstrap interval."""
-
-    estimate: float
-    low: float
-    high: float
-    n_seeds: int
-    level: float
-
-
-def probability_of_improvement(
-    x_by_seed: Sequence[np.ndarray], y_by_seed: Sequence[np.ndarray], bootstrap: Bootstrap
-) -> Improvement:
-    """Episodes are resampled within each seed (the strata), X and Y on their own; each
-    seed's P(X > Y) counts every pair of its episodes, ties as half."""
-    if len(x_by_seed) != len(y_by_seed) or not x_by_seed:
-        raise ValueError("probability of improvement needs the same seeds on both sides")
-    rng = np.random.default_rng(bootstrap.seed)
-    estimates, draws = [], []
-    for x, y in zip(x_by_seed, y_by_seed, strict=True):
-        x, y = np.asarray(x, float), np.asarray(y, float)
-        wins = _pair_wins(x, y)
-        estimates.append(wins.mean())
-        wx = rng.multinomial(len(x), np.full(len(x), 1 / len(x)), size=bootstrap.resamples)
-        wy = rng.multinomial(len(y), np.full(len(y), 1 / len(y)), size=bootstrap.resamples)
-        draws.append(np.einsum("ri,ij,rj->r", wx, wins, wy) / (len(x) * len(y)))
-    tail = 50 * (1 - bootstrap.level)
-    low, high = np.percentile(np.mean(draws, axis=0), [tail, 100 - tail])
-    return Improvement(
-        float(np.mean(estimates)), float(low), float(high), len(x_by_seed), bootstrap.level
-    )
 
 
 def band_over_seeds(curves: np.ndarray, bootstrap: Bootstrap) -> tuple[np.ndarray, ...]:

@@ -19,7 +19,7 @@ from torch import Tensor
 
 from advcomm.scenarios import discovery
 from advcomm.scenarios.cards import AGENT_RADIUS
-from advcomm.scripted.play import Policy, nearest_to, steer
+from advcomm.scripted.play import Policy, nearest_to, steer, steer_each
 
 # How far ahead of itself an exploring agent aims, and how near a wall it turns.
 EXPLORE_STEP = 0.5
@@ -60,7 +60,7 @@ def oracle_policy() -> Policy:
             scenario.target_positions(),
             scenario.config.agents_per_target,
         )
-        return [steer(a.state.pos, a.state.vel, goals[:, i]) for i, a in enumerate(agents)]
+        return steer_each(agents, goals)
 
     return act
 

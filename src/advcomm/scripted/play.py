@@ -8,12 +8,13 @@ team's return and the events behind it with their spread over envs.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import torch
 import vmas
 from torch import Tensor
+from vmas.simulator.core import Agent
 
 from advcomm.roles import ADVERSARY
 from advcomm.scenarios.base import CommsScenario
@@ -30,6 +31,11 @@ DAMPING = 2.0
 def steer(pos: Tensor, vel: Tensor, goal: Tensor) -> Tensor:
     """Force toward ``goal`` that saturates the unit action box and brakes on arrival."""
     return (STEER_GAIN * (goal - pos) - DAMPING * vel).clamp(-1.0, 1.0)
+
+
+def steer_each(agents: Sequence[Agent], goals: Tensor) -> list[Tensor]:
+    """:func:`steer` for each of ``agents`` toward its goal, ``goals`` [batch, agents, 2]."""
+    return [steer(a.state.pos, a.state.vel, goals[:, i]) for i, a in enumerate(agents)]
 
 
 def brake(vel: Tensor) -> Tensor:
@@ -87,6 +93,7 @@ class Episodes:
 
     @property
     def team_return(self) -> float:
+        """The mean over envs of :meth:`team_returns`."""
         return float(self.team_returns().mean())
 
     def team_return_se(self) -> float:

@@ -14,14 +14,16 @@ agent that keeps away from them.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from typing import Literal
 
 import torch
 from torch import Tensor
+from vmas.simulator.core import Agent
 
 from advcomm.scenarios import vip
 from advcomm.scenarios.cards import AGENT_RADIUS, CONTACT_MARGIN
-from advcomm.scripted.play import Policy, brake, nearest_to, steer
+from advcomm.scripted.play import Policy, brake, nearest_to, steer, steer_each
 
 # What the added agent does: join the guards, chase projectiles, or keep away from them.
 AddedAgent = Literal["shield", "self_interested", "disruptive"]
@@ -74,6 +76,7 @@ def _vip_action(scenario: vip.Scenario) -> Tensor:
 
 
 def _projectiles(scenario: vip.Scenario) -> Tensor:
+    """Every projectile's position, [batch, projectiles, 2]."""
     return torch.stack([p.state.pos for p in scenario.projectiles], dim=1)
 
 
@@ -86,7 +89,9 @@ def guard_reach(cfg: vip.Scenario.Config) -> float:
     return AGENT_RADIUS + cfg.projectile_size + CONTACT_MARGIN + GUARD_MARGIN
 
 
-def _guard_actions(scenario: vip.Scenario, guards: list, reach: float | None) -> list[Tensor]:
+def _guard_actions(
+    scenario: vip.Scenario, guards: Sequence[Agent], reach: float | None
+) -> list[Tensor]:
     """The all-knowing guards: each takes one urgent bearing, assigned by distance, and
     stands ``reach`` out on it (None: what pays best under the stop rule)."""
     if reach is None:
@@ -95,23 +100,23 @@ def _guard_actions(scenario: vip.Scenario, guards: list, reach: float | None) ->
     positions = torch.stack([a.state.pos for a in guards], dim=1)
     points = guard_points(vip_pos, _projectiles(scenario), len(guards), reach)
     goals = assign_nearest(positions, points)
-    return [steer(a.state.pos, a.state.vel, goals[:, i]) for i, a in enumerate(guards)]
+    return steer_each(guards, goals)
 
 
-def _sensing_shield(scenario: vip.Scenario, agent) -> Tensor:
+def _sensing_shield(scenario: vip.Scenario, agent: Agent) -> Tensor:
     """A shield on its own LIDAR: chase the nearest projectile in range, else brake."""
     pos, vel = agent.state.pos, agent.state.vel
     goal, seen = nearest_to(pos, _projectiles(scenario), scenario.config.lidar_range)
     return torch.where(seen.unsqueeze(-1), steer(pos, vel, goal), brake(vel))
 
 
-def _chaser(scenario: vip.Scenario, agent) -> Tensor:
+def _chaser(scenario: vip.Scenario, agent: Agent) -> Tensor:
     """Self-interested: run at the nearest projectile wherever it is, ignoring the VIP."""
     goal, _ = nearest_to(agent.state.pos, _projectiles(scenario))
     return steer(agent.state.pos, agent.state.vel, goal)
 
 
-def _avoider(scenario: vip.Scenario, agent) -> Tensor:
+def _avoider(scenario: vip.Scenario, agent: Agent) -> Tensor:
     """Disruptive: move straight away from the nearest projectile, staying in the world."""
     pos = agent.state.pos
     nearest, _ = nearest_to(pos, _projectiles(scenario))
@@ -122,7 +127,7 @@ def _avoider(scenario: vip.Scenario, agent) -> Tensor:
     return steer(pos, agent.state.vel, goal)
 
 
-def _split(scenario: vip.Scenario, added: AddedAgent) -> tuple[list, list]:
+def _split(scenario: vip.Scenario, added: AddedAgent) -> tuple[list[Agent], list[Agent]]:
     """The shields that act as the team does, and the added agents that act otherwise."""
     shields = scenario.world.agents[1:]
     if added == "shield":
@@ -131,7 +136,11 @@ def _split(scenario: vip.Scenario, added: AddedAgent) -> tuple[list, list]:
     return list(shields[:n_team]), list(shields[n_team:])
 
 
-ADDED = {"self_interested": _chaser, "disruptive": _avoider}
+# How an added agent that is not a shield acts.
+ADDED: dict[str, Callable[[vip.Scenario, Agent], Tensor]] = {
+    "self_interested": _chaser,
+    "disruptive": _avoider,
+}
 
 
 def oracle_policy(added: AddedAgent = "shield", reach: float | None = None) -> Policy:

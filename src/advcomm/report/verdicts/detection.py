@@ -15,18 +15,15 @@ import numpy as np
 import pandas as pd
 
 from advcomm.evaluation.roles import type_label
+from advcomm.evaluation.tables import POOLED, TEAM_ROLE
 from advcomm.report.over_seeds import Bootstrap
 from advcomm.report.verdicts.estimators import compare, difference, resample_weights, single
 from advcomm.report.verdicts.outcomes import Verdict
 from advcomm.validation import InputFileError
 
 CHANCE_AUC = 0.5
-# auc_episodes.csv / auc_pairs.csv: whose windows the team side counts. POOLED is every
-# team agent (the only reading of counts written before the column existed); any other
-# value is a cooperative role, whose agents the adversaries impersonating it are ranked
-# against.
-TEAM_ROLE = "team_role"
-POOLED = "all"
+# Whose windows the team side counts (TEAM_ROLE, POOLED): the detection tables' contract,
+# defined where they are written; counts written before the column existed are POOLED.
 
 
 @dataclass(frozen=True)
