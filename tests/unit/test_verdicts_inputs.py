@@ -307,7 +307,7 @@ def test_a_missing_or_corrupt_per_episode_csv_is_an_input_error(stage, tmp_path,
         frame.assign(cooperative=np.nan).to_csv(path, index=False)
     else:
         path.write_bytes(b'\x00\x01 not, a\n csv,,,\n"')
-    with pytest.raises(InputError, match=r"episode_returns\.csv"):
+    with pytest.raises(InputFileError, match=r"episode_returns\.csv"):  # exit 2, one line
         stage.episode_tables(tmp_path, list(TEAMS), [0])
 
 
