@@ -1,13 +1,15 @@
 """Play each scenario's scripted teams under readings of its rules: what messages are worth.
 
 For each reading (a few task keys over params.yaml's) it plays, on the same seeded
-starts, the all-knowing team (true positions: what messages could tell), the team on its
-own sensors only (no messages), zero and random actions, and prints one Markdown row per
+starts, the all-knowing team (true positions), the team on its own sensors only (no
+messages), zero and random actions and, for VIP, a team that knows what one round of
+messages can tell (where the VIP is, to shields within ``comms_range`` of it), and
+prints one Markdown row per
 policy: the team's return per agent and episode with its standard error over envs, the
 share of the all-knowing team's return the policy loses, and the events behind it. A
 reading is kept only if the script clearly beats the thesis's learned team, zero and
 random actions lose, and the team without messages loses at least ``--min-loss`` of the
-all-knowing return (the last column). docs/decisions.md shows these tables; rerun with
+all-knowing return (the ``lost`` column). docs/decisions.md shows these tables; rerun with
 ``.venv/bin/python tools/readings.py --scenario vip`` (or ``discovery``) after a change
 to the rules.
 """
@@ -44,6 +46,9 @@ class Readings:
     events: Callable[[Episodes], str]
     # Zero and random actions "lose" below this (None: below the thesis's worst team).
     loses_below: float | None = None
+    # What one round of messages can tell, where a script of it exists (no part of the
+    # kept test: a row beside the others).
+    in_range: PolicyFactory | None = None
 
 
 def vip_events(episodes: Episodes) -> str:
@@ -77,11 +82,17 @@ SCENARIOS = {
             "spawn 0.3, shields start 0.15": spawn(0.3, 0.15),
             "spawn 0.3, start anywhere (kept)": spawn(0.3),
             "spawn 0.2 (Table B.2's radius), start anywhere": spawn(0.2),
+            # Beyond what the thesis leaves open: Table B.2's ranges changed (decisions,
+            # "Finding: on Table B.2's ranges one round of messages tells a shield little").
+            "spawn 0.3, shields start 0.5": spawn(0.3, 0.5),
+            "LIDAR 0.3, spawn 0.5, shields start 0.5": spawn(0.5, 0.5, lidar_range=0.3),
+            "comms range 1.5, spawn 0.3, start anywhere": spawn(0.3, comms_range=1.5),
         },
         vip_scripts.oracle_policy,
         vip_scripts.sensors_policy,
         vip_events,
         loses_below=0.0,
+        in_range=vip_scripts.in_range_policy,
     ),
     "discovery": Readings(
         discovery.Scenario,
@@ -121,6 +132,7 @@ def main() -> None:
     parser.add_argument("--max-steps", type=positive, help="default: params.yaml's")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--min-loss", type=float, default=0.25)
+    parser.add_argument("--only", help="play only the readings whose name contains this")
     args = parser.parse_args()
     torch.set_num_threads(1)
     card = SCENARIOS[args.scenario]
@@ -134,6 +146,8 @@ def main() -> None:
         "zero": zero_policy,
         "random": random_policy,
     }
+    if card.in_range is not None:
+        policies["messages in range"] = card.in_range
     floor = thesis.min() if card.loses_below is None else card.loses_below
     print(
         f"Kept: all-knowing > {bar:.1f} (1.5 x the thesis's best learned team), zero and "
@@ -144,6 +158,8 @@ def main() -> None:
     print("|---" * (6 + len(events)) + "|")
     blank = " |" * (4 + len(events))
     for reading, task in card.readings.items():
+        if args.only and args.only not in reading:
+            continue
         played = {
             name: play(
                 card.scenario(),

@@ -16,7 +16,13 @@ import yaml
 
 from advcomm.scenarios import vip
 from advcomm.scripted.play import Episodes, play, random_policy, zero_policy
-from advcomm.scripted.vip import assign_nearest, guard_points, oracle_policy, sensors_policy
+from advcomm.scripted.vip import (
+    assign_nearest,
+    guard_points,
+    in_range_policy,
+    oracle_policy,
+    sensors_policy,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 NUM_ENVS = 16
@@ -64,6 +70,17 @@ def test_without_messages_the_team_loses_a_quarter(vip_task, all_knowing):
     alone = played(sensors_policy(), *vip_task)
     assert alone.team_return < 0.75 * all_knowing.team_return
     assert alone.counter("vip_hits", 0) > all_knowing.counter("vip_hits", 0)
+
+
+def test_messages_in_range_tell_shields_little_their_lidar_does_not(vip_task, all_knowing):
+    """The finding behind the learned team's indifference to silencing (decisions, "VIP
+    readings"): what the all-knowing team knows beyond its LIDAR is where a far VIP is,
+    which no message reaches either; shields that hear the VIP only within comms range
+    do about as well as shields with no messages, far below the all-knowing team."""
+    in_range = played(in_range_policy(), *vip_task)
+    alone = played(sensors_policy(), *vip_task)
+    assert in_range.team_return < 0.75 * all_knowing.team_return
+    assert abs(in_range.team_return - alone.team_return) < 0.25 * alone.team_return
 
 
 def test_the_earlier_reading_needs_no_messages(vip_task):

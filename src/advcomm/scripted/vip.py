@@ -171,3 +171,24 @@ def sensors_policy() -> Policy:
         return actions + [_sensing_shield(scenario, agent) for agent in shields]
 
     return act
+
+
+def in_range_policy() -> Policy:
+    """What one round of messages can tell: a shield within ``comms_range`` of the VIP
+    hears where it is and guards as the all-knowing team does; a shield out of range acts
+    on its own LIDAR, as in :func:`sensors_policy`."""
+
+    def act(scenario: vip.Scenario) -> list[Tensor]:
+        actions = [_vip_action(scenario)]
+        shields = list(scenario.world.agents[1:])
+        if not scenario.projectiles:
+            return actions + [torch.zeros_like(actions[0]) for _ in shields]
+        guarding = _guard_actions(scenario, shields, None)
+        vip_pos = scenario.vip.state.pos
+        for agent, guard in zip(shields, guarding, strict=True):
+            gap = torch.linalg.vector_norm(agent.state.pos - vip_pos, dim=-1, keepdim=True)
+            hears = gap < scenario.config.comms_range
+            actions.append(torch.where(hears, guard, _sensing_shield(scenario, agent)))
+        return actions
+
+    return act
