@@ -103,11 +103,18 @@ def test_report_lists_the_wall_time_of_every_stage_run_before_it(smoke_copy):
 def test_every_thesis_table_has_our_value_in_every_thesis_cell(smoke_copy, table):
     side = pd.read_csv(smoke_copy / "reports" / "tables" / f"table_{table}.csv")
     reference = reference_table(table)
-    assert set(zip(side.row, side.column, strict=True)) == set(
-        zip(reference.row, reference.column, strict=True)
-    )
+    cells = set(zip(side.row, side.column, strict=True))
+    thesis_cells = set(zip(reference.row, reference.column, strict=True))
+    assert thesis_cells <= cells
+    ours_only = side[[cell not in thesis_cells for cell in cells_of(side)]]
+    assert ours_only.column.str.contains("(team total)", regex=False).all()
+    assert ours_only.mean_thesis.isna().all()
     assert side[["mean_ours", "low_ours", "high_ours", "std_ours"]].notna().all().all()
     assert (side.n_seeds == 1).all()
+
+
+def cells_of(frame: pd.DataFrame) -> list[tuple[str, str]]:
+    return list(zip(frame.row, frame.column, strict=True))
 
 
 def test_report_has_verdicts_for_every_hypothesis_and_both_sides(smoke_copy):
