@@ -93,10 +93,14 @@ def test_report_lists_the_wall_time_of_every_stage_run_before_it(smoke_copy):
     report = (smoke_copy / "reports" / "REPORT.md").read_text()
     runs = smoke_runs(smoke_copy)
     started = next(r.info.start_time for r in runs if r.info.run_name == "report")
-    before = [r.info.run_name for r in runs if r.info.end_time <= started]
+    before = [r for r in runs if r.info.end_time <= started]
     assert len(before) >= len(runs) - 3  # all but the report and, maybe, the animations
-    for stage in before:
-        assert re.search(rf"^- {re.escape(stage)}: [0-9.]+ s$", report, re.MULTILINE), stage
+    stage_runs = [r.info.run_name for r in before if "dvc_stage" in r.data.tags]
+    for family in {name.split("@")[0] for name in stage_runs}:
+        count = sum(name.split("@")[0] == family for name in stage_runs)
+        line = rf"^- {re.escape(family)}: {count} runs?, [0-9,.]+ s in all, longest [0-9,.]+ s"
+        assert re.search(line, report, re.MULTILINE), family
+    assert not re.search(r"^- \S+/seed_\d+:", report, re.MULTILINE)  # seeds stay in MLflow
 
 
 @pytest.mark.parametrize("table", list(THESIS_TABLES))
@@ -126,7 +130,8 @@ def test_report_has_verdicts_for_every_hypothesis_and_both_sides(smoke_copy):
     for table in ("6.1", "6.4", "6.13"):
         assert f"**Table {table}**" in report
         side = pd.read_csv(smoke_copy / "reports" / "tables" / f"table_{table}.csv")
-        assert side[["mean_ours", "mean_thesis"]].notna().all().all()
+        thesis_cells = side[~side.column.str.contains("(team total)", regex=False)]
+        assert thesis_cells[["mean_ours", "mean_thesis"]].notna().all().all()
 
 
 def test_report_is_the_parent_mlflow_run_of_the_stage_runs(smoke_copy):

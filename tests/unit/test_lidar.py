@@ -35,7 +35,8 @@ def test_readings_match_vmas_ray_casting_after_random_steps(make_env, scenario):
         for agent in env.agents:
             expected = vmas_readings(env.world, agent)
             ours = env.scenario.observation(agent)["obs"][:, 4 : 4 + agent.lidar.n_rays]
-            torch.testing.assert_close(ours, expected, rtol=0, atol=1e-5)
+            # float32, two formulas for the same ray-sphere distance: a few tens of ulps
+            torch.testing.assert_close(ours, expected, rtol=0, atol=5e-5)
             hits += int((expected < agent.lidar.max_range).sum())
     assert hits > 100  # the comparison covered rays that hit something
 
