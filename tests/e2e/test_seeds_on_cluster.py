@@ -166,7 +166,7 @@ def test_tables_pool_both_seeds_with_intervals(cluster_copy):
     report = (cluster_copy / "reports" / "REPORT.md").read_text()
     assert "- seeds pooled: `0, 1`" in report
     assert "] (2) |" in report
-    label = re.escape("P(2 adversaries: team reward with filter > without)")
+    label = re.escape("P(2 adversaries: team reward with filter > without, paired)")
     improvement = label + r" = [^\n]*" + re.escape("(N = 2 seed(s))")
     assert re.search(improvement, report)
 
