@@ -14,7 +14,7 @@ import pandas as pd
 from advcomm.cli import run, stage_args, stage_parser
 from advcomm.comms.delivery import DELIVERIES, Delivery
 from advcomm.evaluation.returns import episode_returns
-from advcomm.messages import MessageLog
+from advcomm.messages import MessageLog, read_log
 from advcomm.models.role_policy import RolePolicy
 from advcomm.rollouts.record import check_same_episodes, message_log
 from advcomm.seed_jobs import SeedJob, run_per_seed
@@ -55,7 +55,7 @@ def with_delivery(deliver: Delivery) -> Callable[[RolePolicy], None]:
 
 def replay(job: SeedJob) -> None:
     args, params = job.args, job.params
-    tables = [rows("intact", check_same_episodes(args.intact, params, "re-run it"))]
+    tables = [rows("intact", read_log(args.intact))]  # check() has matched its episodes
     for delivery in ("silenced", "shuffled"):
         deliver = DELIVERIES[delivery](params.seed)
         log = message_log(

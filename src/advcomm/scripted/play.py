@@ -16,7 +16,7 @@ import vmas
 from torch import Tensor
 from vmas.simulator.core import Agent
 
-from advcomm.roles import ADVERSARY
+from advcomm.evaluation.roles import is_adversary
 from advcomm.scenarios.base import CommsScenario
 
 Policy = Callable[[CommsScenario], list[Tensor]]
@@ -83,8 +83,8 @@ class Episodes:
 
     @property
     def cooperative(self) -> Tensor:
-        """Which agents are the team's (every role but the adversary)."""
-        return torch.tensor([role != ADVERSARY for role in self.roles])
+        """Which agents are the team's, as the evaluation tables count them."""
+        return torch.from_numpy(~is_adversary(self.roles))
 
     def team_returns(self) -> Tensor:
         """Per env, the mean return over the cooperative agents (as the thesis's tables
