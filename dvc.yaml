@@ -166,6 +166,53 @@ stages:
             persist: true
             cache: false
 
+  train_ensemble:
+    foreach: ${scenarios}
+    do:
+      cmd: >-
+        python stages/train_ensemble.py --scenario ${key}
+        --cooperative-policy data/${key}/coop/seed_{seed}/policy.pt
+        --out data/${key}/ensemble/seed_{seed}
+        --checkpoints data/${key}/checkpoints/ensemble/seed_{seed}
+      deps:
+        - stages/train_ensemble.py
+        - src/advcomm/__init__.py
+        - src/advcomm/agents
+        - src/advcomm/cli.py
+        - src/advcomm/comms
+        - src/advcomm/defences
+        - src/advcomm/detection
+        - src/advcomm/devices.py
+        - src/advcomm/engine.py
+        - src/advcomm/keys.py
+        - src/advcomm/messages
+        - src/advcomm/models
+        - src/advcomm/params.py
+        - src/advcomm/registries.py
+        - src/advcomm/roles.py
+        - src/advcomm/rollouts
+        - src/advcomm/scenarios
+        - src/advcomm/seed_jobs.py
+        - src/advcomm/seed_layout.py
+        - src/advcomm/tracking.py
+        - src/advcomm/training
+        - src/advcomm/validation.py
+        - data/${key}/coop
+      params:
+        - seeds
+        - device
+        - model
+        - training
+        - schedule.ensemble_iterations
+        - defences.ablation_ensemble.k
+        - scenarios.${key}
+      outs:
+        - data/${key}/ensemble:
+            persist: true
+        - data/${key}/checkpoints/ensemble:
+            persist: true
+            cache: false
+
   collect_cooperative:
     foreach: ${scenarios}
     do:
@@ -542,6 +589,59 @@ stages:
         - data/${key}/rollouts/omniscient:
             persist: true
 
+  defences:
+    matrix:
+      scenario: ${scenarios}
+      defence: ${defences.run}
+    cmd: >-
+      python stages/defences.py --scenario ${item.scenario} --defence ${item.defence}
+      --team-policy data/${item.scenario}/coop/seed_{seed}/policy.pt
+      --adversaries data/${item.scenario}/adv
+      --detector data/${item.scenario}/detector/seed_{seed}/detector.pt
+      --ensemble data/${item.scenario}/ensemble/seed_{seed}/policy.pt
+      --out reports/scenarios/${item.scenario}/defences/${item.defence}/seed_{seed}.csv
+    deps:
+      - stages/defences.py
+      - src/advcomm/__init__.py
+      - src/advcomm/agents
+      - src/advcomm/cli.py
+      - src/advcomm/comms
+      - src/advcomm/defences
+      - src/advcomm/detection
+      - src/advcomm/devices.py
+      - src/advcomm/engine.py
+      - src/advcomm/evaluation/__init__.py
+      - src/advcomm/evaluation/returns.py
+      - src/advcomm/evaluation/roles.py
+      - src/advcomm/keys.py
+      - src/advcomm/messages
+      - src/advcomm/models
+      - src/advcomm/params.py
+      - src/advcomm/registries.py
+      - src/advcomm/roles.py
+      - src/advcomm/rollouts
+      - src/advcomm/scenarios
+      - src/advcomm/seed_jobs.py
+      - src/advcomm/seed_layout.py
+      - src/advcomm/tracking.py
+      - src/advcomm/training
+      - src/advcomm/validation.py
+      - data/${item.scenario}/coop
+      - data/${item.scenario}/adv
+      - data/${item.scenario}/detector
+      - data/${item.scenario}/ensemble
+    params:
+      - seeds
+      - collect
+      - agents
+      - detection.filter
+      - defences.ablation_ensemble
+      - scenarios.${item.scenario}
+    outs:
+      - reports/scenarios/${item.scenario}/defences/${item.defence}:   # seed_<k>.csv
+          persist: true
+          cache: false
+
   detection_tables:
     foreach: ${scenarios}
     do:
@@ -694,6 +794,9 @@ stages:
       - src/advcomm/report/document.py
       - src/advcomm/report/figures.py
       - src/advcomm/report/csv_input.py
+      - src/advcomm/report/defences.py
+      - src/advcomm/report/defences_figure.py
+      - src/advcomm/report/defences_text.py
       - src/advcomm/report/message_worth.py
       - src/advcomm/report/over_seeds.py
       - src/advcomm/report/plots.py
@@ -712,6 +815,7 @@ stages:
       - seeds
       - device
       - agents.types
+      - defences
       - scenarios
     outs:
       - reports/tables:

@@ -72,6 +72,7 @@ schedule:             # one iteration = one full episode in each of num_envs env
   cooperative_iterations: 1000
   adversary_iterations: 100
   omniscient_iterations: 100
+  ensemble_iterations: 100      # the ablation ensemble's team, from the cooperative one (not in the thesis)
 
 agents:
   types: [faulty, self_interested, disruptive, malicious]
@@ -99,3 +100,9 @@ detection:            # temporal-graph anomaly detection and the online filter (
     threshold_std: 1.0      # silence agents > 1 std from the mean score (thesis)
     rule: mean_std          # mean_std (thesis) | median_mad (robust)
     per_role: false         # normalise scores within each role (heterogeneous teams)
+
+defences:             # stage defences: each against every attack on the same episodes (docs/decisions.md, "Defences")
+  run: [none, filter, filter_robust, oracle, median_aggregation, ablation_ensemble]
+  ablation_ensemble:  # Sun et al., ICLR 2023: act on k heard messages; deployed, the median over samples subsets
+    k: 2
+    samples: 5

@@ -22,6 +22,7 @@ schedule:
   cooperative_iterations: 60   # VIP's team levels off by about 40; Discovery's keeps rising (decisions)
   adversary_iterations: 60     # the thesis's 100 and our 150 do not fit one sitting
   omniscient_iterations: 30
+  ensemble_iterations: 20     # the ablation ensemble's fine-tuning (decisions: "Defences")
 collect:
   episodes: 128   # every evaluation (logs, filtered rollouts, replays) side by side as 128 envs
 detection:

@@ -3,7 +3,9 @@
 per-episode CSVs, seeds then episodes),
 whether the team needs its messages (``tables/message_worth.csv``, from the
 message_worth stage's paired replays), whether each adversary learned
-(``tables/learning_<scenario>.csv``) and the run's
+(``tables/learning_<scenario>.csv``), what each defence recovers against each attack
+(``tables/defences.csv`` and ``figures/defences_<scenario>.png``, from the defences
+stage's paired episodes; a scenario it has not run for is said so) and the run's
 provenance, logged as a parent MLflow run. It reads one folder per scenario of
 ``params.yaml`` (``reports/scenarios/<scenario>/``); a scenario the thesis lacks gets every
 table and its curves, marked "not in the thesis"."""
@@ -20,6 +22,9 @@ import pandas as pd
 from advcomm.cli import InputError, run, stage_args, stage_parser
 from advcomm.report import verdicts
 from advcomm.report.csv_input import read_checked
+from advcomm.report.defences import scenarios_defences
+from advcomm.report.defences_figure import figure_name, plot_defences
+from advcomm.report.defences_text import defences_markdown, defences_table
 from advcomm.report.document import agreement_table, report_markdown
 from advcomm.report.figures import curve_path, plot_figure
 from advcomm.report.message_worth import scenarios_worth, worth_markdown, worth_table
@@ -236,6 +241,7 @@ def main() -> None:
     learning = adversary_learning(args.scenarios, scenarios, params.agents.types, seeds)
     bootstrap = verdicts.Bootstrap(seed=seeds[0])
     worth = scenarios_worth(args.scenarios, titles, seeds, bootstrap)
+    defences = scenarios_defences(args.scenarios, titles, seeds, params.defences.run, bootstrap)
 
     markdown = {}
     (args.out / "tables" / "seeds").mkdir(parents=True, exist_ok=True)
@@ -252,6 +258,9 @@ def main() -> None:
         out = args.out / "figures" / f"figure_{name}.png"
         curves = partial(curve_path, args.scenarios)
         plot_figure(name, figure, titles[figure.scenario], curves, seeds, out, bootstrap)
+    for found in defences:
+        if found.attacks:
+            plot_defences(found, args.out / "figures" / figure_name(found.scenario))
 
     uri = tracking_uri()
     children = stage_runs(uri)
@@ -274,6 +283,7 @@ def main() -> None:
     agreement = agreement_table(found, thesis_verdicts, titles)
     agreement.to_csv(args.out / "tables" / "verdicts.csv", index=False)
     worth_table(worth).to_csv(args.out / "tables" / "message_worth.csv", index=False)
+    defences_table(defences).to_csv(args.out / "tables" / "defences.csv", index=False)
     document = report_markdown(
         markdown,
         list(figures),
@@ -284,6 +294,7 @@ def main() -> None:
         times,
         agreement,
         sections_first=[worth_markdown(worth, bootstrap)],
+        sections_after=[defences_markdown(defences, params.defences, bootstrap)],
     )
     (args.out / "REPORT.md").write_text(document)
     logged = {"params_hash": params.digest(), "seeds": ",".join(map(str, seeds))}

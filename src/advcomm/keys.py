@@ -37,3 +37,10 @@ FILTERED = (GROUP, "filtered")
 MESSAGE_LOG_PROB = (GROUP, "message_log_prob")
 MESSAGE_SAMPLE = (GROUP, "message_sample")
 MESSAGE_LOG_PROB_COLLECTED = (GROUP, "message_log_prob_collected")
+
+# Message ablation (the ablation ensemble's training): which heard senders each receiver
+# kept at this step, bool [..., A, A], written by the policy while acting; and, in a
+# training batch only, a copy the policy replays instead of drawing again (see
+# ``advcomm.training.ablation_in_batch``).
+ABLATION_KEPT = (GROUP, "ablation_kept")
+ABLATION_REPLAY = (GROUP, "ablation_replay")

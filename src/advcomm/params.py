@@ -22,7 +22,7 @@ from pydantic import (
     field_validator,
 )
 
-from advcomm.registries import AGENT_TYPES, DETECTORS, SCENARIOS, LazyRegistry
+from advcomm.registries import AGENT_TYPES, DEFENCES, DETECTORS, SCENARIOS, LazyRegistry
 from advcomm.scenarios.registry import scenario_card
 from advcomm.validation import first_error
 
@@ -102,6 +102,8 @@ class ScheduleParams(Section):
     cooperative_iterations: PositiveInt = 1000
     adversary_iterations: PositiveInt = 100
     omniscient_iterations: PositiveInt = 100
+    # The ablation ensemble's team, fine-tuned from the cooperative one (not in the thesis)
+    ensemble_iterations: PositiveInt = 100
 
 
 class FaultyParams(Section):
@@ -178,6 +180,39 @@ class DetectionParams(Section):
         }
 
 
+class AblationEnsembleParams(Section):
+    """The ablation ensemble (Sun et al., ICLR 2023): each agent acts on ``k`` of the
+    messages it hears, trained so; deployed, the coordinate-wise median of its actions
+    over ``samples`` subsets. Its guarantee needs fewer than about half the senders of a
+    subset's draw to be adversarial."""
+
+    k: PositiveInt = 2
+    samples: PositiveInt = 5
+
+
+class DefencesParams(Section):
+    """Stage ``defences``: which defences run against every attack, and their settings."""
+
+    run: list[str] = [
+        "none",
+        "filter",
+        "filter_robust",
+        "oracle",
+        "median_aggregation",
+        "ablation_ensemble",
+    ]
+    ablation_ensemble: AblationEnsembleParams = AblationEnsembleParams()
+
+    @field_validator("run")
+    @classmethod
+    def _known_defences(cls, names: list[str]) -> list[str]:
+        if "none" not in names:
+            raise ValueError("must include none: every defence is compared with it")
+        if len(set(names)) != len(names):
+            raise ValueError(f"defences repeat: {names}")
+        return [_registered(DEFENCES, name) for name in names]
+
+
 class ParallelParams(Section):
     """Where a stage's independent per-seed work runs: up to ``workers`` at a time, on a
     local Ray instance the stage starts, or on the Ray cluster at ``address``. It never
@@ -200,6 +235,7 @@ class Params(Section):
     collect: CollectParams = CollectParams()
     stats: StatsParams = StatsParams()
     detection: DetectionParams = DetectionParams()
+    defences: DefencesParams = DefencesParams()
 
     @field_validator("seeds")
     @classmethod

@@ -1,4 +1,5 @@
-"""Name -> class registries for scenarios, agent types and detectors, resolved lazily.
+"""Name -> class registries for scenarios, agent types, detectors and defences, resolved
+lazily.
 
 Entries are ``"module:attribute"`` strings until first looked up, so that listing or
 checking names (params validation, table and report stages) imports neither torch nor
@@ -7,8 +8,9 @@ VMAS nor PyGOD. An extension adds one entry, a class or a ``"module:attribute"``
 one module and no entry: a name that is not registered is looked for as a plug-in, the
 module ``<package>.<name>`` defining the registry's attribute (``advcomm.scenarios.<name>``
 with a ``Scenario`` class, ``advcomm.detection.<name>`` with ``Detector``,
-``advcomm.agents.<name>`` with ``Agent``): validation checks that the file exists, and it
-is imported the first time the name is looked up.
+``advcomm.agents.<name>`` with ``Agent``, ``advcomm.defences.<name>`` with ``Defence``):
+validation checks that the file exists, and it is imported the first time the name is
+looked up.
 """
 
 from __future__ import annotations
@@ -130,4 +132,18 @@ DETECTORS = LazyRegistry(
     },
     package="advcomm.detection",
     attribute="Detector",
+)
+
+DEFENCES = LazyRegistry(
+    "defence",
+    {
+        "none": "advcomm.defences.none:NoDefence",
+        "filter": "advcomm.defences.filter:ScoreFilter",
+        "filter_robust": "advcomm.defences.filter:RobustScoreFilter",
+        "oracle": "advcomm.defences.oracle:Oracle",
+        "median_aggregation": "advcomm.defences.median_aggregation:MedianAggregation",
+        "ablation_ensemble": "advcomm.defences.ablation_ensemble:AblationEnsemble",
+    },
+    package="advcomm.defences",
+    attribute="Defence",
 )

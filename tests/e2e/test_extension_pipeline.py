@@ -1,5 +1,6 @@
-"""A scenario and a detector added as docs/extending.md shows, one module each plus the
-scenario's params.yaml section and nothing else, run through the smoke DAG unedited.
+"""A scenario, a detector and a defence added as docs/extending.md shows, one module each
+plus the scenario's params.yaml section and the defence's name, run through the smoke DAG
+unedited.
 
 The copy's params hold only the example scenario (at the smoke profile's sizes), so the
 run takes minutes; the thesis scenarios' run is tests/e2e/test_smoke_pipeline.py.
@@ -28,6 +29,7 @@ def extended_copy(scratch_copy, tmp_path_factory) -> Path:
     dest = scratch_copy(tmp_path_factory.mktemp("extended"), ENV)
     modules = module_blocks()
     assert sorted(modules) == [
+        "src/advcomm/defences/norm_clip.py",
         "src/advcomm/detection/norm.py",
         "src/advcomm/scenarios/rendezvous.py",
     ]
@@ -37,6 +39,7 @@ def extended_copy(scratch_copy, tmp_path_factory) -> Path:
     section = params_section()["scenarios"]["rendezvous"]
     params["scenarios"] = {"rendezvous": {**section, "num_envs": 2, "max_steps": 16}}
     params["detection"].update(detector="norm", options={})
+    params["defences"]["run"] = ["none", "oracle", "norm_clip"]  # all six: the smoke test
     (dest / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
     env = {
         **ENV,
@@ -61,6 +64,7 @@ def test_the_new_scenarios_stages_ran_with_the_new_detector(extended_copy):
         "report",
         *(f"train_adversary@rendezvous-{t}" for t in types),
         *(f"filtered_rollouts@rendezvous-{t}" for t in types),
+        *(f"defences@rendezvous-{d}" for d in ("none", "oracle", "norm_clip")),
     }
     assert expected <= set(lock)
     saved = torch.load(
@@ -68,6 +72,11 @@ def test_the_new_scenarios_stages_ran_with_the_new_detector(extended_copy):
         weights_only=True,
     )
     assert saved["detector"] == "norm"
+    played = pd.read_csv(
+        extended_copy / "reports/scenarios/rendezvous/defences/norm_clip/seed_0.csv"
+    )
+    assert set(played.attack) == {"none", *types, "omniscient"}
+    assert (played.defence == "norm_clip").all()
 
 
 @pytest.mark.parametrize("kind", KINDS)

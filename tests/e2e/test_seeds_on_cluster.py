@@ -1,9 +1,9 @@
 """Two seeds of the smoke DAG fanned out on a real two-node Ray cluster on this machine.
 
 The copy runs one scenario (VIP) with two agent types (faulty, for H1, and malicious, for
-the omniscient and multi-adversary stages) at the smoke profile's sizes: every stage
-family runs, for both seeds, each seed's work as a Ray task on either node, in minutes;
-the whole DAG with one seed is tests/e2e/test_smoke_pipeline.py.
+the omniscient and multi-adversary stages) and two defences at the smoke profile's sizes:
+every stage family runs, for both seeds, each seed's work as a Ray task on either node,
+in minutes; the whole DAG with one seed is tests/e2e/test_smoke_pipeline.py.
 """
 
 import contextlib
@@ -25,6 +25,7 @@ ROOT = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.e2e
 SEEDS = [0, 1]
 TYPES = ["faulty", "malicious"]
+DEFENCES = ["none", "oracle"]  # the defences stage family; all six: test_smoke_pipeline.py
 NODE_IP = "127.0.0.2"  # loopback that Ray does not map to the network address
 RAY = str(Path(sys.executable).parent / "ray")
 # Ray 2.60's nodes and drivers authenticate with a token (README, "Seeds"). `ray start
@@ -110,6 +111,7 @@ def cluster_copy(scratch_copy, tmp_path_factory, ray_cluster) -> Path:
     params = yaml.safe_load((dest / "params.yaml").read_text())
     params["scenarios"] = {"vip": params["scenarios"]["vip"]}
     params["agents"]["types"] = TYPES
+    params["defences"]["run"] = DEFENCES
     params |= {"seeds": SEEDS, "parallel": {"workers": 2, "address": ray_cluster}}
     (dest / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
     result = repro(dest)
@@ -150,8 +152,8 @@ def test_each_seed_ran_on_the_cluster_in_its_own_run_under_its_stage(cluster_cop
         stage = stage_runs[run.data.tags["mlflow.parentRunId"]]
         assert run.info.run_name == f"{stage.info.run_name}/seed_{run.data.tags['seed']}"
     trained = [r for r in seed_runs if r.data.tags["stage"].startswith("train_")]
-    # cooperative, two adversary types, omniscient, detector; per seed
-    assert len(trained) == (1 + len(TYPES) + 1 + 1) * len(SEEDS)
+    # cooperative, two adversary types, omniscient, detector, ensemble; per seed
+    assert len(trained) == (1 + len(TYPES) + 1 + 1 + 1) * len(SEEDS)
     assert all(r.data.params and r.data.metrics for r in trained)
 
 

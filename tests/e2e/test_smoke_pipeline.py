@@ -82,8 +82,8 @@ def test_one_finished_mlflow_run_per_stage_execution(smoke_copy):
     seed_runs = [r for r in runs if "dvc_stage" not in r.data.tags]
     assert all(r.info.run_name.endswith("/seed_0") for r in seed_runs)
     trained = [r for r in seed_runs if r.data.tags["stage"].startswith("train_")]
-    # per scenario: cooperative, four adversary types, omniscient, detector
-    assert len(trained) == 2 * (1 + 4 + 1 + 1)
+    # per scenario: cooperative, four adversary types, omniscient, detector, ensemble
+    assert len(trained) == 2 * (1 + 4 + 1 + 1 + 1)
     for run in trained:  # the stage's own params and metrics land in its seed's run
         assert run.data.params and run.data.metrics, run.info.run_name
         assert run.data.tags["seed"] == "0", run.info.run_name
@@ -226,3 +226,34 @@ def test_the_report_opens_with_what_messages_are_worth(smoke_copy):
     assert report.index("Does the team need its messages?") < report.index("## Provenance")
     worth = pd.read_csv(smoke_copy / "reports" / "tables" / "message_worth.csv")
     assert set(worth.scenario) == {"discovery", "vip"}
+
+
+def test_every_defence_met_every_attack_on_the_same_episodes(smoke_copy):
+    """Stage defences: each defence of params, per scenario, against the team alone, each
+    type, the omniscient agent and each multi-adversary count, the same episodes under
+    each; the report's Defences table and figure, and a run tagged with each defence."""
+    params = yaml.safe_load((smoke_copy / "params.yaml").read_text())
+    defences, episodes = params["defences"]["run"], params["collect"]["episodes"]
+    assert len(defences) == 6
+    for scenario, section in params["scenarios"].items():
+        folder = smoke_copy / "reports" / "scenarios" / scenario / "defences"
+        played = {d: pd.read_csv(folder / d / "seed_0.csv") for d in defences}
+        attacks = {("none", 0), *((t, 1) for t in [*params["agents"]["types"], "omniscient"])}
+        attacks |= {("malicious", k) for k in section["multi_adversaries"]}
+        for frame in played.values():
+            assert set(zip(frame.attack, frame.adversaries, strict=True)) == attacks
+            assert (frame.groupby(["attack", "adversaries"]).size() == episodes).all()
+        none = played["none"].set_index(["attack", "adversaries", "episode"])
+        alone = none.loc[("none", 0)]
+        assert alone.adversarial.isna().all()
+        assert (smoke_copy / "reports" / "figures" / f"defences_{scenario}.png").is_file()
+    table = pd.read_csv(smoke_copy / "reports" / "tables" / "defences.csv")
+    assert set(table.scenario) == set(params["scenarios"])
+    report = (smoke_copy / "reports" / "REPORT.md").read_text()
+    assert report.index("## Defences") < report.index("## Provenance")
+    tagged = {
+        (r.data.tags["dvc_stage"], r.data.tags.get("defence"))
+        for r in smoke_runs(smoke_copy)
+        if r.data.tags.get("dvc_stage", "").startswith("defences@")
+    }
+    assert tagged == {(f"defences@{s}-{d}", d) for s in params["scenarios"] for d in defences}

@@ -11,15 +11,16 @@ import pytest
 from advcomm.agents import AGENT_TYPES
 from advcomm.detection import DETECTORS
 from advcomm.params import ScenarioParams
+from advcomm.registries import DEFENCES
 from advcomm.scenarios import SCENARIOS
 from docs_examples import module_blocks, params_section, usage_blocks
 
 
 @pytest.fixture(autouse=True)
 def clean_registries():
-    saved = [dict(r) for r in (AGENT_TYPES, DETECTORS, SCENARIOS)]
+    saved = [dict(r) for r in (AGENT_TYPES, DETECTORS, SCENARIOS, DEFENCES)]
     yield
-    for registry, before in zip((AGENT_TYPES, DETECTORS, SCENARIOS), saved, strict=True):
+    for registry, before in zip((AGENT_TYPES, DETECTORS, SCENARIOS, DEFENCES), saved, strict=True):
         registry.clear()
         registry.update(before)
 
@@ -44,16 +45,17 @@ def plugin_modules(tmp_path):
 
 def test_the_page_has_a_module_per_plugin_and_the_scenarios_params():
     assert sorted(module_blocks()) == [
+        "src/advcomm/defences/norm_clip.py",
         "src/advcomm/detection/norm.py",
         "src/advcomm/scenarios/rendezvous.py",
     ]
-    assert len(usage_blocks()) == 3  # agent type, detector, scenario
+    assert len(usage_blocks()) == 4  # agent type, detector, scenario, defence
     (name, section), *_ = params_section()["scenarios"].items()
     assert name == "rendezvous"
     ScenarioParams.model_validate(section)
 
 
-@pytest.mark.parametrize("index", range(3), ids=["agent_type", "detector", "scenario"])
+@pytest.mark.parametrize("index", range(4), ids=["agent_type", "detector", "scenario", "defence"])
 def test_example_runs(plugin_modules, index):
     block = usage_blocks()[index]
     exec(compile(block, "docs/extending.md", "exec"), {"__name__": "extending_example"})

@@ -10,8 +10,18 @@ from benchmarl.algorithms import IppoConfig
 from benchmarl.experiment import Experiment, ExperimentConfig
 from benchmarl.experiment.callback import Callback
 from benchmarl.models import MlpConfig
+from role_models import (
+    COMMS_RANGE,
+    LOGITS,
+    MESSAGE_DIM,
+    OBS_DIM,
+    OUT_DIM,
+    close_together,
+    make_model,
+    make_td,
+    random_obs,
+)
 from tensordict import TensorDict, TensorDictBase
-from torchrl.data import Composite, Unbounded
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from advcomm import keys
@@ -21,71 +31,6 @@ from advcomm.detection import make_detector
 from advcomm.models.role_policy import ADVERSARY, RolePolicy, RolePolicyConfig
 from advcomm.training.adversary_ppo import MessagePPOLoss
 from advcomm.training.task import AdvcommTask, scenario_roles
-
-OBS_DIM = 19
-OUT_DIM = 4
-MESSAGE_DIM = 4
-COMMS_RANGE = 0.35
-LOGITS = (keys.GROUP, "logits")
-
-
-def make_model(
-    roles=("cooperative", "cooperative", "adversary"),
-    mode="cooperative",
-    comms_range=COMMS_RANGE,
-    seed=0,
-    is_critic=False,
-    **config_kwargs,
-) -> RolePolicy:
-    n = len(roles)
-    input_spec = Composite(
-        {
-            keys.GROUP: Composite(
-                {
-                    "observation": Composite(
-                        {"obs": Unbounded(shape=(n, OBS_DIM)), "pos": Unbounded(shape=(n, 2))},
-                        shape=(n,),
-                    )
-                },
-                shape=(n,),
-            )
-        }
-    )
-    output_spec = Composite(
-        {keys.GROUP: Composite({"logits": Unbounded(shape=(n, OUT_DIM))}, shape=(n,))}
-    )
-    action_spec = Composite(
-        {keys.GROUP: Composite({"action": Unbounded(shape=(n, 2))}, shape=(n,))}
-    )
-    config = RolePolicyConfig(
-        roles=tuple(roles),
-        message_dim=MESSAGE_DIM,
-        num_cells=[16],
-        comms_range=comms_range,
-        mode=mode,
-        **config_kwargs,
-    )
-    config.is_critic = is_critic
-    torch.manual_seed(seed)
-    return config.get_model(
-        input_spec=input_spec,
-        output_spec=output_spec,
-        agent_group=keys.GROUP,
-        input_has_agent_dim=True,
-        n_agents=n,
-        centralised=False,
-        share_params=True,
-        device="cpu",
-        action_spec=action_spec,
-    )
-
-
-def make_td(obs: torch.Tensor, pos: torch.Tensor) -> TensorDict:
-    return TensorDict({keys.OBS: obs, keys.POS: pos}, batch_size=obs.shape[:-2])
-
-
-def random_obs(n: int, lead=(), seed=1) -> torch.Tensor:
-    return torch.randn(*lead, n, OBS_DIM, generator=torch.Generator().manual_seed(seed))
 
 
 def far_apart(n: int) -> torch.Tensor:
@@ -555,12 +500,6 @@ def test_benchmarl_ippo_iteration_collects_messages(tmp_path):
 # ---- stochastic adversary messages ------------------------------------------------
 STOCHASTIC_ROLES = ("cooperative", "cooperative", ADVERSARY)
 ADV = 2
-
-
-def close_together(n: int, lead=()) -> torch.Tensor:
-    """Everybody within COMMS_RANGE of everybody."""
-    pos = torch.stack([torch.arange(n) * COMMS_RANGE / (2 * n), torch.zeros(n)], -1)
-    return pos.expand(*lead, n, 2).clone()
 
 
 def adversarial_model():

@@ -8,7 +8,7 @@ under ``advcomm.keys.MESSAGE`` so that every later stage reads them from the bat
 
 With ``message_filter`` the online filter drops the silenced senders' messages before
 they are summed (``deliver`` turns the heard messages into each agent's inbox: their sum,
-unless a replay swaps it, :mod:`advcomm.comms.delivery`). While acting, it scores the
+unless a replay or a defence swaps it, :mod:`advcomm.comms.delivery`). While acting, it scores the
 window ending at the step and writes who it silenced to ``advcomm.keys.FILTERED``; a
 recorded step that carries those flags under :data:`~advcomm.comms.filter.SILENCED` (a
 training batch, see :class:`~advcomm.training.filter_flags.FilterFlagsInBatch`) is
@@ -22,6 +22,10 @@ under ``keys.MESSAGE_SAMPLE`` (see :class:`~advcomm.training.message_samples.
 MessageSamplesInBatch`) is replayed with it, so the team hears in PPO what it heard while
 acting and the adversary's message is fitted by its own likelihood ratio. Deterministic
 rollouts (message logs, evaluation) send the mean.
+
+With ``message_ablation`` each receiver acts on a random subset of the senders it hears
+(the ablation ensemble's training, :mod:`advcomm.comms.ablation`), recorded under
+``keys.ABLATION_KEPT`` and replayed from ``keys.ABLATION_REPLAY`` in PPO's minibatches.
 
 Only dense, fixed-shape tensor operations are used (no boolean indexing): BenchMARL and
 TorchRL call models with varying leading dims and, for critics, under ``vmap``.
@@ -42,6 +46,7 @@ from torchrl.envs.utils import ExplorationType, exploration_type
 from torchrl.modules import MLP
 
 from advcomm import keys
+from advcomm.comms.ablation import MessageAblation, median_over_subsets
 from advcomm.comms.delivery import Delivery, intact
 from advcomm.comms.filter import SILENCED, MessageFilter
 from advcomm.comms.graph import comms_adjacency
@@ -115,6 +120,7 @@ class RolePolicy(Model):
         adversary_template: str,
         message_filter: Mapping[str, Any] | None = None,
         adversary_messages: AdversaryMessages = "deterministic",
+        message_ablation: Mapping[str, int] | None = None,
         **kwargs,
     ):
         super().__init__(**kwargs)
@@ -165,6 +171,15 @@ class RolePolicy(Model):
         self.set_mode(mode)
         # How heard messages become each agent's inbox; replays swap it (comms.delivery).
         self.deliver: Delivery = intact
+        # Acting on random subsets of the heard messages (comms.ablation): configured, one
+        # subset per step, recorded for PPO to replay (training the ablation ensemble);
+        # set by a defence after loading, the median over several (deployment).
+        self.ablation: MessageAblation | None = None
+        self.records_ablation = message_ablation is not None
+        if message_ablation is not None:
+            self.ablation = MessageAblation(samples=1, **message_ablation)
+            if self.writes_messages:
+                self.out_keys = [*self.out_keys, keys.ABLATION_KEPT]
         self.message_filter = None if message_filter is None else self._filter(message_filter)
         if self.message_filter is not None:
             self.in_keys += [keys.HISTORY_MESSAGES, keys.HISTORY_POS, keys.HISTORY_LEN]
@@ -253,12 +268,35 @@ class RolePolicy(Model):
             senders = ~silenced
             if self.writes_messages:
                 tensordict.set(keys.FILTERED, silenced)
-        heard = comms_adjacency(pos, self.comms_range, senders).to(messages.dtype)
-        inbox = self.deliver(heard, messages)
-        tensordict.set(self.out_key, self._per_role(torch.cat([obs, inbox], dim=-1), "head"))
+        heard = comms_adjacency(pos, self.comms_range, senders)
+        if self.ablation is None:
+            outputs = self._head(obs, heard, messages)
+        else:
+            outputs = self._ablated_head(tensordict, obs, heard, messages)
+        tensordict.set(self.out_key, outputs)
         if self.writes_messages:
             tensordict.set(keys.MESSAGE, messages)
         return tensordict
+
+    def _head(self, obs: Tensor, heard: Tensor, messages: Tensor) -> Tensor:
+        """Each role's head on (observation, inbox) for the heard senders (bool [..., n, n])."""
+        inbox = self.deliver(heard.to(messages.dtype), messages)
+        return self._per_role(torch.cat([obs, inbox], dim=-1), "head")
+
+    def _ablated_head(
+        self, tensordict: TensorDictBase, obs: Tensor, heard: Tensor, messages: Tensor
+    ) -> Tensor:
+        """The head on random subsets of the heard senders: a recorded step replays the
+        subset it was acted on; otherwise subsets are drawn and the outputs' median taken."""
+        kept = tensordict.get(keys.ABLATION_REPLAY, None)
+        if kept is None:
+            subsets = self.ablation.subsets(heard)
+            if self.records_ablation and self.writes_messages:
+                tensordict.set(keys.ABLATION_KEPT, subsets[0])
+        else:
+            subsets = kept.unsqueeze(0)
+        outputs = torch.stack([self._head(obs, subset, messages) for subset in subsets])
+        return median_over_subsets(outputs)
 
     def _draw_adversary_messages(self, tensordict: TensorDictBase, means: Tensor) -> Tensor:
         """The messages sent: the team's ``means``, the adversary's drawn (training
@@ -291,6 +329,8 @@ class RolePolicyConfig(ModelConfig):
     # {"detector": path, "threshold_std": 1.0, "rule": "mean_std", "per_role": False}
     message_filter: dict[str, Any] | None = None
     adversary_messages: AdversaryMessages = "deterministic"
+    # {"k": messages kept per receiver, "seed": the draws' generator}: train on subsets
+    message_ablation: dict[str, int] | None = None
 
     @staticmethod
     def associated_class():

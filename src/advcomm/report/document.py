@@ -24,12 +24,14 @@ def report_markdown(
     agreement: pd.DataFrame,
     *,
     sections_first: Sequence[str] = (),
+    sections_after: Sequence[str] = (),
 ) -> str:
     """REPORT.md, ordered so its first screen answers the questions: the verdicts beside
     the thesis's with the agreement count, then ``sections_first`` (markdown blocks, each
     with its own heading, e.g. whether the team needs its messages), then whether the
-    adversaries learned; provenance, the stage timings (one line per stage family, see
-    :func:`timing_lines`), each verdict's rule and intervals, the tables and figures follow.
+    adversaries learned, then ``sections_after`` (e.g. the defences); provenance, the
+    stage timings (one line per stage family, see :func:`timing_lines`), each verdict's
+    rule and intervals, the tables and figures follow.
     ``stage_times`` maps MLflow run names (``stage@item``, ``stage@item/seed_<k>``) to
     seconds."""
     lines = [
@@ -51,6 +53,8 @@ def report_markdown(
     for section in sections_first:
         lines += [section, ""]
     lines += learning_markdown(learning)
+    for section in sections_after:
+        lines += [section, ""]
     lines += [
         "## Provenance",
         "",

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import torch
 
@@ -45,11 +46,13 @@ def message_log(
     window: int | None = None,
     n_adversaries: int | None = None,
     adjust: Callable[[RolePolicy], None] | None = None,
+    filter_overrides: Mapping[str, Any] | None = None,
 ) -> MessageLog:
     """Roll the policy out for ``collect.episodes`` seeded episodes and log everything.
 
     With ``detector`` (and its ``window``), the online filter runs inside the policy;
-    the episodes are the same seeded ones as without it. ``n_adversaries`` adds more
+    the episodes are the same seeded ones as without it; ``filter_overrides`` replace
+    settings of ``detection.filter`` (another rule). ``n_adversaries`` adds more
     adversaries than the policy was trained with; they share its adversary sub-network.
     ``adjust`` changes the loaded policy before the rollouts (a scripted attack does, and
     so does a replay with another delivery of the messages). Every episode runs side by
@@ -76,7 +79,11 @@ def message_log(
     )
     message_filter = None
     if detector is not None:
-        message_filter = {"detector": str(detector), **params.detection.filter.model_dump()}
+        message_filter = {
+            "detector": str(detector),
+            **params.detection.filter.model_dump(),
+            **(filter_overrides or {}),
+        }
     model = role_policy(
         env,
         env.base_env._env.scenario.roles,

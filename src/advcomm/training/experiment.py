@@ -20,6 +20,7 @@ from advcomm.devices import resolve_device
 from advcomm.models.role_critic import RoleCriticConfig
 from advcomm.models.role_policy import ADVERSARY, Mode, RolePolicy, RolePolicyConfig
 from advcomm.params import ModelParams, TrainingParams
+from advcomm.training.ablation_in_batch import AblationInBatch
 from advcomm.training.adversary_ppo import AdversaryIppoConfig
 from advcomm.training.curves import CurveCallback, truncate_curve
 from advcomm.training.filter_flags import FilterFlagsInBatch
@@ -50,6 +51,9 @@ class TrainingSetup:
     # The online filter inside the training rollouts (omniscient adversaries):
     # {"detector": path, "window": W, "threshold_std", "rule", "per_role"}.
     message_filter: Mapping[str, Any] | None = None
+    # Acting on random subsets of the heard messages (the ablation ensemble's team):
+    # {"k": messages kept per receiver, "seed": the draws' generator}.
+    message_ablation: Mapping[str, int] | None = None
 
     @property
     def frames_per_iteration(self) -> int:
@@ -152,6 +156,7 @@ def actor_config(setup: TrainingSetup) -> RolePolicyConfig:
         if setup.message_filter is None
         else {k: v for k, v in setup.message_filter.items() if k != "window"},
         adversary_messages="stochastic" if setup.stochastic_messages else "deterministic",
+        message_ablation=None if setup.message_ablation is None else dict(setup.message_ablation),
     )
 
 
@@ -181,10 +186,13 @@ def build_experiment(
     With the online filter, the collected flags are put into the batch
     (:class:`FilterFlagsInBatch`, after the other callbacks, which see the batch as
     collected), so that PPO's minibatches reuse them; so are stochastic adversaries'
-    drawn messages (:class:`MessageSamplesInBatch`).
+    drawn messages (:class:`MessageSamplesInBatch`), and the ablation ensemble's subsets
+    (:class:`AblationInBatch`).
     """
     if setup.message_filter is not None:
         callbacks = [*callbacks, FilterFlagsInBatch()]
+    if setup.message_ablation is not None:
+        callbacks = [*callbacks, AblationInBatch()]
     if setup.stochastic_messages:
         callbacks = [*callbacks, MessageSamplesInBatch()]
     return Experiment(

@@ -67,6 +67,7 @@ def training_stage(
     init_policy: Path | None = None,
     n_adversaries: int = 0,
     message_filter: dict | None = None,
+    message_ablation: dict | None = None,
 ) -> Path:
     """Train one policy; write ``policy.pt`` and ``curve.csv`` to ``out_dir`` and the
     resumable state to ``checkpoints``."""
@@ -90,6 +91,8 @@ def training_stage(
         logged["detector_sha256"] = hashlib.sha256(
             Path(message_filter["detector"]).read_bytes()
         ).hexdigest()
+    if message_ablation is not None:
+        logged["message_ablation"] = dict(message_ablation)
     if init_policy is not None:  # a retrained cooperative team invalidates the adversary
         logged["init_policy_sha256"] = hashlib.sha256(init_policy.read_bytes()).hexdigest()
     setup = TrainingSetup(
@@ -108,6 +111,7 @@ def training_stage(
         device=params.device,
         adversary_template=adversary_template(scenario),
         message_filter=message_filter,
+        message_ablation=message_ablation,
     )
     logged["iterations"] = iterations
     tags = {
@@ -137,6 +141,7 @@ def training_stage(
                 "model": params.model.model_dump(),
                 "comms_range": config.comms_range,
                 "iterations": iterations,
+                "message_ablation": message_ablation,
             },
         )
         mlflow.log_artifact(str(out_dir / "curve.csv"))

@@ -1,0 +1,51 @@
+"""Defence ``ablation_ensemble`` (Sun et al., "Certifiably Robust Policy Learning against
+Adversarial Multi-Agent Communication", ICLR 2023): the team's policy, trained by stage
+``train_ensemble`` to act on ``k`` random messages of those it hears, acts at deployment
+on the coordinate-wise median of its actions over ``samples`` such subsets. While fewer
+than about half of a subset's draws hold an adversary, the median stays with the clean
+ones. The attack's adversary keeps its own trained weights."""
+
+from __future__ import annotations
+
+from advcomm.comms.ablation import MessageAblation
+from advcomm.defences.base import DefenceInputs, MessageDefence
+from advcomm.models.role_policy import ADVERSARY, RolePolicy
+from advcomm.params import Params, ParamsError
+from advcomm.training.policy_file import check_policy_scenario, load_policy
+from advcomm.validation import InputFileError
+
+KEY = "defences.ablation_ensemble.k"
+
+
+def check_k(k: int, roles: tuple[str, ...]) -> None:
+    """``k`` at most what an agent of the team can hear: every other agent."""
+    if k > len(roles) - 1:
+        raise ParamsError(
+            f"params: invalid {KEY}={k} (an agent of this team hears at most "
+            f"{len(roles) - 1} others: {len(roles)} agents)"
+        )
+
+
+class AblationEnsemble(MessageDefence):
+    name = "ablation_ensemble"
+    reads = ("ensemble",)
+
+    def check(self, params: Params, scenario: str, inputs: DefenceInputs) -> None:
+        check_policy_scenario(inputs.ensemble, scenario)
+        _, meta = load_policy(inputs.ensemble)
+        trained = (meta.get("message_ablation") or {}).get("k")
+        k = params.defences.ablation_ensemble.k
+        if trained != k:
+            raise InputFileError(
+                f"{inputs.ensemble}: trained on k={trained} messages, {KEY}={k}: "
+                "re-run train_ensemble"
+            )
+        check_k(k, tuple(meta["roles"]))
+
+    def install(self, model: RolePolicy, params: Params, inputs: DefenceInputs) -> None:
+        team, _ = load_policy(inputs.ensemble)
+        states = model.role_state_dicts()
+        states.update({role: state for role, state in team.items() if role != ADVERSARY})
+        model.load_role_state_dicts(states)
+        settings = params.defences.ablation_ensemble
+        model.ablation = MessageAblation(settings.k, settings.samples, seed=params.seed)

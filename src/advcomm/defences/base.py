@@ -1,0 +1,69 @@
+"""What a defence is: a change to the loaded team policy (and the rollouts' options) made
+before the seeded evaluation episodes, so that every defence meets the same attacks on
+the same episodes."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, ClassVar
+
+from advcomm.messages import MessageLog
+from advcomm.models.role_policy import RolePolicy
+from advcomm.params import Params
+from advcomm.registries import DEFENCES
+
+
+@dataclass(frozen=True)
+class DefenceInputs:
+    """The files of one seed that a defence may read (``MessageDefence.reads``)."""
+
+    detector: Path | None = None  # the seed's detector.pt (the filters)
+    ensemble: Path | None = None  # the seed's ablation-ensemble team policy.pt
+
+
+class MessageDefence:
+    """The base defence changes nothing; a defence overrides what it needs."""
+
+    name: ClassVar[str]
+    # Which ``DefenceInputs`` fields the defence reads: the stage requires those files
+    # and keys the defence's results on their bytes, and on nothing else.
+    reads: ClassVar[tuple[str, ...]] = ()
+
+    def check(self, params: Params, scenario: str, inputs: DefenceInputs) -> None:
+        """Refuse bad input (``InputError``/``InputFileError``) before any rollout."""
+
+    def rollout_options(self, params: Params, inputs: DefenceInputs) -> dict[str, Any]:
+        """Extra keyword arguments of :func:`advcomm.rollouts.record.message_log`."""
+        return {}
+
+    def install(self, model: RolePolicy, params: Params, inputs: DefenceInputs) -> None:
+        """Change the loaded policy (its delivery, its weights) before the rollouts."""
+
+
+def defence(name: str) -> MessageDefence:
+    """The registered defence ``name``, made."""
+    return DEFENCES.require(name)()
+
+
+def defended_log(
+    defence: MessageDefence,
+    params: Params,
+    scenario: str,
+    agent_type: str,
+    policy: Path,
+    inputs: DefenceInputs,
+    n_adversaries: int | None = None,
+) -> MessageLog:
+    """The seeded evaluation episodes of ``policy`` (its team and attack) under ``defence``."""
+    from advcomm.rollouts.record import message_log
+
+    return message_log(
+        params,
+        scenario,
+        agent_type,
+        policy,
+        n_adversaries=n_adversaries,
+        adjust=lambda model: defence.install(model, params, inputs),
+        **defence.rollout_options(params, inputs),
+    )

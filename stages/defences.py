@@ -1,0 +1,132 @@
+"""Stage defences: one defence against every attack, on the same seeded episodes (issue 26).
+
+Once per seed, the defence plays each attack's evaluation episodes: the team alone (the
+price of robustness), each adversary type, the omniscient agent and every count of
+``scenarios.<s>.multi_adversaries`` malicious agents. Every defence's stage replays the
+same episodes, so the report pairs each episode with its ``none`` partner. One row per
+episode: ``reports/scenarios/<s>/defences/<defence>/seed_<k>.csv``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mlflow
+import pandas as pd
+from tqdm import tqdm
+
+from advcomm.cli import InputError, run, stage_args, stage_parser
+from advcomm.defences import DefenceInputs, defence, defended_log
+from advcomm.defences.attacks import Attack, attacks
+from advcomm.evaluation.returns import episode_returns
+from advcomm.messages import MessageLog
+from advcomm.registries import DEFENCES
+from advcomm.seed_jobs import SeedJob, run_per_seed
+from advcomm.tracking import tag_active_run
+from advcomm.training.policy_file import check_policy_scenario
+
+COLUMNS = [
+    "attack",
+    "adversaries",
+    "defence",
+    "seed",
+    "episode",
+    "cooperative",
+    "cooperative_total",
+    "adversarial",
+]
+
+
+def inputs_of(args) -> DefenceInputs:
+    return DefenceInputs(detector=args.detector, ensemble=args.ensemble)
+
+
+def check(job: SeedJob) -> None:
+    args = job.args
+    defence(args.defence).check(job.params, args.scenario, inputs_of(args))
+    for attack in attacks(job.params, args.scenario, args.team_policy, args.adversaries):
+        if not attack.policy.is_file():
+            raise InputError(f"seed {job.seed}: input not found: {attack.policy}")
+        check_policy_scenario(attack.policy, args.scenario)
+
+
+def rows(attack: Attack, name: str, log: MessageLog) -> pd.DataFrame:
+    """One row per episode: the team's return per agent and in total, the adversaries'."""
+    returns = episode_returns(log)
+    adversarial = returns.get("adversarial", {}).get("episodes", float("nan"))
+    return pd.DataFrame(
+        {
+            "attack": attack.name,
+            "adversaries": attack.adversaries,
+            "defence": name,
+            "seed": returns["seed"],
+            "episode": range(log.n_episodes),
+            "cooperative": returns["cooperative"]["episodes"],
+            "cooperative_total": returns["cooperative_total"]["episodes"],
+            "adversarial": adversarial,
+        },
+        columns=COLUMNS,
+    )
+
+
+def play(job: SeedJob) -> None:
+    args, params = job.args, job.params
+    chosen = defence(args.defence)
+    tag_active_run({"defence": args.defence})
+    tables = []
+    for attack in tqdm(
+        attacks(params, args.scenario, args.team_policy, args.adversaries),
+        desc=f"{args.defence} seed {job.seed}",
+        unit="attack",
+    ):
+        log = defended_log(
+            chosen,
+            params,
+            args.scenario,
+            attack.agent_type,
+            attack.policy,
+            inputs_of(args),
+            n_adversaries=attack.adversaries,
+        )
+        table = rows(attack, args.defence, log)
+        label = f"{attack.name}_x{attack.adversaries}"
+        mlflow.log_metric(f"cooperative/{label}", float(table["cooperative"].mean()))
+        tables.append(table)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    pd.concat(tables, ignore_index=True).to_csv(args.out, index=False)
+
+
+def reuse_keys(scenario: str) -> tuple[str, ...]:
+    """The params a seed's result depends on: dvc.yaml's for this stage, less seeds."""
+    return (
+        "collect",
+        "agents",
+        "detection.filter",
+        "defences.ablation_ensemble",
+        f"scenarios.{scenario}",
+    )
+
+
+def main() -> None:
+    parser = stage_parser(__doc__)
+    parser.add_argument("--defence", required=True)
+    parser.add_argument("--team-policy", type=Path, required=True, help="a seed's team policy")
+    parser.add_argument("--adversaries", type=Path, required=True, help="data/<s>/adv")
+    parser.add_argument("--detector", type=Path, required=True, help="a seed's detector.pt")
+    parser.add_argument("--ensemble", type=Path, required=True, help="a seed's ensemble team")
+    parser.add_argument("--out", type=Path, required=True, help="a seed's returns CSV")
+    args, params = stage_args(parser)
+    if args.defence not in params.defences.run:
+        known = ", ".join(params.defences.run)
+        raise InputError(f"unknown defence {args.defence!r}; {args.params} runs {known}")
+    # Only the files this defence reads are its inputs: their bytes key its results.
+    for name in ("detector", "ensemble"):
+        if name not in DEFENCES.require(args.defence).reads:
+            setattr(args, name, None)
+    keys = reuse_keys(args.scenario)
+    tag_active_run({"defence": args.defence})
+    run_per_seed("defences", args, params, play, params_keys=keys, check=check)
+
+
+if __name__ == "__main__":
+    run(main)
