@@ -611,6 +611,7 @@ stages:
       - src/advcomm/devices.py
       - src/advcomm/engine.py
       - src/advcomm/evaluation/__init__.py
+      - src/advcomm/evaluation/defence_rows.py
       - src/advcomm/evaluation/returns.py
       - src/advcomm/evaluation/roles.py
       - src/advcomm/keys.py
@@ -786,8 +787,11 @@ stages:
       - src/advcomm/cli.py
       - src/advcomm/devices.py
       - src/advcomm/evaluation/__init__.py
+      - src/advcomm/evaluation/defence_rows.py
+      - src/advcomm/evaluation/returns.py
       - src/advcomm/evaluation/roles.py
       - src/advcomm/evaluation/tables.py
+      - src/advcomm/messages
       - src/advcomm/params.py
       - src/advcomm/registries.py
       - src/advcomm/report/__init__.py

@@ -17,24 +17,12 @@ from tqdm import tqdm
 
 from advcomm.cli import InputError, run, stage_args, stage_parser
 from advcomm.defences import DefenceInputs, defence, defended_log
-from advcomm.defences.attacks import Attack, attacks
-from advcomm.evaluation.returns import episode_returns
-from advcomm.messages import MessageLog
+from advcomm.defences.attacks import attacks
+from advcomm.evaluation.defence_rows import defence_rows
 from advcomm.registries import DEFENCES
 from advcomm.seed_jobs import SeedJob, run_per_seed
 from advcomm.tracking import tag_active_run
 from advcomm.training.policy_file import check_policy_scenario
-
-COLUMNS = [
-    "attack",
-    "adversaries",
-    "defence",
-    "seed",
-    "episode",
-    "cooperative",
-    "cooperative_total",
-    "adversarial",
-]
 
 
 def inputs_of(args) -> DefenceInputs:
@@ -48,25 +36,6 @@ def check(job: SeedJob) -> None:
         if not attack.policy.is_file():
             raise InputError(f"seed {job.seed}: input not found: {attack.policy}")
         check_policy_scenario(attack.policy, args.scenario)
-
-
-def rows(attack: Attack, name: str, log: MessageLog) -> pd.DataFrame:
-    """One row per episode: the team's return per agent and in total, the adversaries'."""
-    returns = episode_returns(log)
-    adversarial = returns.get("adversarial", {}).get("episodes", float("nan"))
-    return pd.DataFrame(
-        {
-            "attack": attack.name,
-            "adversaries": attack.adversaries,
-            "defence": name,
-            "seed": returns["seed"],
-            "episode": range(log.n_episodes),
-            "cooperative": returns["cooperative"]["episodes"],
-            "cooperative_total": returns["cooperative_total"]["episodes"],
-            "adversarial": adversarial,
-        },
-        columns=COLUMNS,
-    )
 
 
 def play(job: SeedJob) -> None:
@@ -88,7 +57,7 @@ def play(job: SeedJob) -> None:
             inputs_of(args),
             n_adversaries=attack.adversaries,
         )
-        table = rows(attack, args.defence, log)
+        table = defence_rows(attack.name, attack.adversaries, args.defence, log)
         label = f"{attack.name}_x{attack.adversaries}"
         mlflow.log_metric(f"cooperative/{label}", float(table["cooperative"].mean()))
         tables.append(table)

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from advcomm.evaluation.defence_rows import COLUMNS
 from advcomm.report.csv_input import read_checked
 from advcomm.report.over_seeds import Bootstrap
 from advcomm.report.verdicts.estimators import (
@@ -34,16 +35,6 @@ from advcomm.seed_layout import seed_entry
 from advcomm.validation import InputFileError
 
 FOLDER = "defences"  # under reports/scenarios/<s>/, one folder per defence
-COLUMNS = (
-    "attack",
-    "adversaries",
-    "defence",
-    "seed",
-    "episode",
-    "cooperative",
-    "cooperative_total",
-    "adversarial",
-)
 NUMBERS = ("adversaries", "seed", "episode", "cooperative", "cooperative_total")
 BASELINE, CEILING = "none", "oracle"  # the defence every other is paired with; the best one
 NO_ATTACK = "none"  # the team alone: what each defence costs it
