@@ -4,7 +4,8 @@ The README quotes the run's wall time, its seeds, the verdict table, how far eac
 return rose and which adversary curves rose. Copied by hand, those numbers drift from
 `docs/results/cpu/` whenever the run is remade; this script writes them between the
 README's `cpu-results` markers from the run's own files (RUN.md, tables/verdicts.csv,
-tables/learning_<scenario>.csv and the teams' curves/<scenario>/coop/seed_<s>/curve.csv),
+tables/learning_<scenario>.csv, tables/defences.csv and the teams'
+curves/<scenario>/coop/seed_<s>/curve.csv),
 and `--check` fails when the README's block is not what the results say (a unit test runs
 it on the committed results). `tools/reproduce_cpu.sh` runs it after copying a run.
 
@@ -117,6 +118,44 @@ def team_lines(curves: Path, seeds: list[str]) -> list[str]:
     return lines
 
 
+def percent(value: float) -> str:
+    return f"{value:.0%}".replace("-", "−")
+
+
+def defence_lines(tables: Path) -> list[str]:
+    """Per scenario and attack, the defence other than the oracle that recovers most of the
+    oracle's gain, with its interval, or that the oracle gains nothing; one line for a run
+    that predates the defences stage."""
+    path = tables / "defences.csv"
+    if not path.is_file():
+        return ["- The committed run predates the `defences` stage (no `tables/defences.csv`)."]
+    frame = read_table(path)
+    attacked = frame[frame["ran"].astype(bool) & (frame["adversaries"].fillna(0) > 0)]
+    lines = []
+    for (scenario, attack, k), rows in attacked.groupby(
+        ["scenario", "attack", "adversaries"], sort=False
+    ):
+        where = f"{scenario_card(scenario).display_title()}, {attack} ×{int(k)}"
+        oracle = rows[rows["defence"] == "oracle"]
+        if oracle.empty:
+            continue
+        gain = oracle.iloc[0]
+        if not gain["change_low"] > 0:
+            interval = f"{signed(gain['change_low'])}, {signed(gain['change_high'])}"
+            lines.append(f"- {where}: the oracle gains nothing ({interval}): nothing to recover")
+            continue
+        shares = rows[(rows["defence"] != "oracle") & rows["oracle_share"].notna()]
+        if shares.empty:
+            continue
+        best = shares.loc[shares["oracle_share"].idxmax()]
+        interval = f"{percent(best['oracle_share_low'])}, {percent(best['oracle_share_high'])}"
+        lines.append(
+            f"- {where}: `{best['defence']}` recovers {percent(best['oracle_share'])} "
+            f"[{interval}] of the oracle's gain"
+        )
+    return lines
+
+
 def signed(value: float) -> str:
     """One decimal, negatives with the minus sign the README's prose uses."""
     return f"{value:.1f}".replace("-", "−")
@@ -157,6 +196,11 @@ def results_block(results: Path) -> str:
         "Adversary curves that rose by the report's test, per type (rose / curves):",
         "",
         *learning_lines(results / "tables"),
+        "",
+        "Which defence recovers most of the oracle's gain in the team's return, per attack "
+        "(`docs/results/cpu/tables/defences.csv`, 95% intervals):",
+        "",
+        *defence_lines(results / "tables"),
         END,
     ]
     return "\n".join(lines)

@@ -194,3 +194,38 @@ def test_a_readme_without_exactly_one_block_is_refused(tmp_path, text):
     result = tool("--results", str(make_results(tmp_path / "cpu")), "--readme", str(readme))
     assert result.returncode == 2 and "exactly one cpu-results block" in result.stderr
     assert readme.read_text() == text
+
+
+def defence_row(attack: str, k: int, defence: str, **numbers: float) -> dict:
+    row = {"scenario": "vip", "attack": attack, "adversaries": k, "defence": defence}
+    row["ran"] = True
+    for name in ("change", "oracle_share"):
+        value, low, high = numbers.get(name, (float("nan"),) * 3)
+        row |= {name: value, f"{name}_low": low, f"{name}_high": high}
+    return row
+
+
+def test_the_block_names_the_defence_that_recovers_most_of_the_oracles_gain(tmp_path):
+    results = make_results(tmp_path / "cpu")
+    pd.DataFrame(
+        [
+            defence_row("none", 0, "oracle", change=(0.0, 0.0, 0.0)),
+            defence_row("malicious", 1, "oracle", change=(10.0, 4.0, 16.0)),
+            defence_row("malicious", 1, "filter", oracle_share=(0.2, 0.1, 0.3)),
+            defence_row("malicious", 1, "median_aggregation", oracle_share=(0.62, 0.31, 0.9)),
+            defence_row("faulty", 1, "oracle", change=(1.0, -2.0, 4.0)),
+            defence_row("faulty", 1, "filter"),
+        ]
+    ).to_csv(results / "tables" / "defences.csv", index=False)
+    block = readme_results.results_block(results)
+    assert (
+        "- VIP, malicious ×1: `median_aggregation` recovers 62% [31%, 90%] of the oracle's gain"
+        in block
+    )
+    assert "- VIP, faulty ×1: the oracle gains nothing (−2.0, 4.0): nothing to recover" in block
+    assert "none ×0" not in block
+
+
+def test_a_run_before_the_defences_stage_says_so(tmp_path):
+    block = readme_results.results_block(make_results(tmp_path / "cpu"))
+    assert "predates the `defences` stage" in block
