@@ -17,7 +17,7 @@ from tqdm import tqdm
 
 from advcomm.cli import InputError, run, stage_args, stage_parser
 from advcomm.defences import DefenceInputs, defence, defended_log
-from advcomm.defences.attacks import attacks
+from advcomm.defences.attacks import Attack, attacks
 from advcomm.evaluation.defence_rows import defence_rows
 from advcomm.registries import DEFENCES
 from advcomm.seed_jobs import SeedJob, run_per_seed
@@ -29,12 +29,20 @@ def inputs_of(args) -> DefenceInputs:
     return DefenceInputs(detector=args.detector, ensemble=args.ensemble)
 
 
+def seed_attacks(job: SeedJob) -> list[Attack]:
+    args = job.args
+    return attacks(job.params, args.scenario, args.team_policy, Path(args.adversaries))
+
+
+def attack_policies(job: SeedJob) -> list[Path]:
+    """The seed's own attack policies: they key its result, not the whole adv/ folder."""
+    return list(dict.fromkeys(attack.policy for attack in seed_attacks(job)))
+
+
 def check(job: SeedJob) -> None:
     args = job.args
     defence(args.defence).check(job.params, args.scenario, inputs_of(args))
-    for attack in attacks(job.params, args.scenario, args.team_policy, args.adversaries):
-        if not attack.policy.is_file():
-            raise InputError(f"seed {job.seed}: input not found: {attack.policy}")
+    for attack in seed_attacks(job):
         check_policy_scenario(attack.policy, args.scenario)
 
 
@@ -44,7 +52,7 @@ def play(job: SeedJob) -> None:
     tag_active_run({"defence": args.defence})
     tables = []
     for attack in tqdm(
-        attacks(params, args.scenario, args.team_policy, args.adversaries),
+        seed_attacks(job),
         desc=f"{args.defence} seed {job.seed}",
         unit="attack",
     ):
@@ -80,21 +88,26 @@ def main() -> None:
     parser = stage_parser(__doc__)
     parser.add_argument("--defence", required=True)
     parser.add_argument("--team-policy", type=Path, required=True, help="a seed's team policy")
-    parser.add_argument("--adversaries", type=Path, required=True, help="data/<s>/adv")
+    # a folder of every seed's adversaries: each seed's job reads (and is keyed on) its own
+    parser.add_argument("--adversaries", required=True, help="data/<s>/adv")
     parser.add_argument("--detector", type=Path, required=True, help="a seed's detector.pt")
     parser.add_argument("--ensemble", type=Path, required=True, help="a seed's ensemble team")
     parser.add_argument("--out", type=Path, required=True, help="a seed's returns CSV")
     args, params = stage_args(parser)
     if args.defence not in params.defences.run:
         known = ", ".join(params.defences.run)
-        raise InputError(f"unknown defence {args.defence!r}; {args.params} runs {known}")
+        raise InputError(
+            f"--defence {args.defence!r}: unknown defence; {args.params} defences.run: {known}"
+        )
     # Only the files this defence reads are its inputs: their bytes key its results.
     for name in ("detector", "ensemble"):
         if name not in DEFENCES.require(args.defence).reads:
             setattr(args, name, None)
     keys = reuse_keys(args.scenario)
     tag_active_run({"defence": args.defence})
-    run_per_seed("defences", args, params, play, params_keys=keys, check=check)
+    run_per_seed(
+        "defences", args, params, play, params_keys=keys, check=check, inputs=attack_policies
+    )
 
 
 if __name__ == "__main__":

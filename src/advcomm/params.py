@@ -52,6 +52,13 @@ class ScenarioParams(Section):
     task: dict[str, Any]
     multi_adversaries: list[PositiveInt] = Field(min_length=1)
 
+    @field_validator("multi_adversaries")
+    @classmethod
+    def _distinct_counts(cls, counts: list[int]) -> list[int]:
+        if len(set(counts)) != len(counts):
+            raise ValueError(f"counts repeat: {counts}")
+        return counts
+
 
 class CheckParams(Section):
     """Stage ``random_baseline``: episodes of uniformly random actions per scenario."""
@@ -183,8 +190,8 @@ class DetectionParams(Section):
 class AblationEnsembleParams(Section):
     """The ablation ensemble (Sun et al., ICLR 2023): each agent acts on ``k`` of the
     messages it hears, trained so; deployed, the coordinate-wise median of its actions
-    over ``samples`` subsets. Its guarantee needs fewer than about half the senders of a
-    subset's draw to be adversarial."""
+    over ``samples`` subsets. Its guarantee needs most subsets to hold no adversary's
+    message (docs/decisions.md, "Defences")."""
 
     k: PositiveInt = 2
     samples: PositiveInt = 5

@@ -18,7 +18,7 @@ import json
 import os
 import sys
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import partial
 from pathlib import Path
 
@@ -39,6 +39,9 @@ class SeedJob:
     seed: int
     args: argparse.Namespace
     params: Params
+    # Files the job reads beyond its path options (a stage that reads a folder of other
+    # seeds' files names this seed's own, so only they key its result).
+    extra_inputs: tuple[Path, ...] = ()
 
     @property
     def out(self) -> Path:
@@ -50,11 +53,12 @@ class SeedJob:
 
     @property
     def inputs(self) -> list[Path]:
-        return [
+        options = [
             value
             for name, value in vars(self.args).items()
             if isinstance(value, Path) and name != "params" and name not in OUTPUT_OPTIONS
         ]
+        return [*options, *self.extra_inputs]
 
 
 def source_fingerprint() -> str:
@@ -148,13 +152,17 @@ def run_per_seed(
     *,
     params_keys: Sequence[str],
     check: Callable[[SeedJob], None] | None = None,
+    inputs: Callable[[SeedJob], Sequence[Path]] | None = None,
 ) -> list[SeedJob]:
     """Run ``work`` for every seed whose result is missing or stale, side by side on the
-    engine (:func:`advcomm.engine.run_jobs`); each seed's inputs are checked first, all
-    of them before any compute. Returns every seed's job."""
+    engine (:func:`advcomm.engine.run_jobs`); each seed's inputs (its path options and
+    what ``inputs`` names) are checked first, all of them before any compute. Returns
+    every seed's job."""
     import mlflow
 
     jobs = seed_jobs(stage, args, params)
+    if inputs is not None:
+        jobs = [replace(job, extra_inputs=tuple(inputs(job))) for job in jobs]
     for job in jobs:
         check_inputs(job)
         if check is not None:

@@ -243,9 +243,12 @@ def test_every_defence_met_every_attack_on_the_same_episodes(smoke_copy):
         for frame in played.values():
             assert set(zip(frame.attack, frame.adversaries, strict=True)) == attacks
             assert (frame.groupby(["attack", "adversaries"]).size() == episodes).all()
-        none = played["none"].set_index(["attack", "adversaries", "episode"])
-        alone = none.loc[("none", 0)]
-        assert alone.adversarial.isna().all()
+        alone = {
+            d: frame[frame.attack == "none"].reset_index(drop=True) for d, frame in played.items()
+        }
+        assert alone["none"].adversarial.isna().all()
+        # with nobody to silence the oracle plays the very episodes of no defence
+        pd.testing.assert_series_equal(alone["oracle"].cooperative, alone["none"].cooperative)
         assert (smoke_copy / "reports" / "figures" / f"defences_{scenario}.png").is_file()
     table = pd.read_csv(smoke_copy / "reports" / "tables" / "defences.csv")
     assert set(table.scenario) == set(params["scenarios"])

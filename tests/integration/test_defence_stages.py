@@ -82,7 +82,11 @@ def trained(tmp_path_factory) -> Path:
     assert coop.returncode == 0, coop.stderr[-3000:]
     ensemble = train_ensemble(tmp)
     assert ensemble.returncode == 0, ensemble.stderr[-3000:]
-    (tmp / "adv").mkdir()
+    for agent_type in ("faulty", "self_interested", "disruptive", "malicious", "omniscient"):
+        # stand-ins the refusals below never get to play
+        (tmp / "adv" / agent_type / "seed_0").mkdir(parents=True)
+        team = (tmp / "coop" / "seed_0" / "policy.pt").read_bytes()
+        (tmp / "adv" / agent_type / "seed_0" / "policy.pt").write_bytes(team)
     return tmp
 
 
@@ -108,7 +112,7 @@ def one_error_line(result: subprocess.CompletedProcess) -> str:
 
 def test_an_unknown_defence_is_refused(trained):
     line = one_error_line(defences(trained, "firewall"))
-    assert "unknown defence 'firewall'" in line and "ablation_ensemble" in line
+    assert "--defence 'firewall': unknown defence" in line and "ablation_ensemble" in line
 
 
 def test_a_missing_ensemble_policy_is_refused(trained, tmp_path):

@@ -1,6 +1,7 @@
 """Defences: the oracle silences exactly the adversaries, the median aggregation of known
-messages, message ablation's subsets, an ensemble that keeps every message equals the
-single policy, a recorded subset is replayed, and bad defence params are refused."""
+messages, a receiver-side defence leaves the adversary its own inbox, message ablation's
+subsets, an ensemble that keeps every message equals the single policy, a recorded
+subset is replayed, and bad defence params are refused."""
 
 from __future__ import annotations
 
@@ -13,8 +14,8 @@ from advcomm.comms.ablation import MessageAblation, median_over_subsets
 from advcomm.comms.delivery import intact
 from advcomm.defences import DefenceInputs, defence
 from advcomm.defences.ablation_ensemble import check_k
-from advcomm.defences.median_aggregation import count_times_median
-from advcomm.defences.oracle import Oracle, without_senders
+from advcomm.defences.median_aggregation import MedianAggregation, count_times_median
+from advcomm.defences.oracle import Oracle
 from advcomm.params import ParamsError, parse_params
 from advcomm.registries import DEFENCES
 
@@ -30,16 +31,10 @@ def logits(model, obs, pos, **extra) -> torch.Tensor:
         return model(td).get(model.out_key)
 
 
-def test_without_senders_drops_exactly_the_silenced_columns():
-    heard = torch.ones(3, 3) - torch.eye(3)
-    messages = torch.tensor([[1.0], [10.0], [100.0]])
-    inbox = without_senders(torch.tensor([False, False, True]))(heard, messages)
-    assert inbox.squeeze(-1).tolist() == [10.0, 1.0, 11.0]
-
-
-def test_the_oracle_silences_exactly_the_adversary_of_the_policy():
+def test_the_oracle_silences_exactly_the_adversary_for_every_receiver():
     model = make_model(ROLES)
     Oracle().install(model, params=None, inputs=DefenceInputs())
+    assert model.blocked_senders.tolist() == [False, False, True]
     obs, pos = random_obs(3), close_together(3)
     defended = logits(model, obs, pos)
     # the same as a team that cannot hear the adversary: move it far away from both
@@ -49,6 +44,22 @@ def test_the_oracle_silences_exactly_the_adversary_of_the_policy():
     expected = logits(alone, obs, far)
     assert torch.allclose(defended[:ADV], expected[:ADV])
     assert not torch.allclose(defended[:ADV], logits(alone, obs, pos)[:ADV])
+
+
+def test_a_receiver_side_defence_is_the_teams_and_leaves_the_adversary_its_inbox():
+    roles = ("cooperative", "cooperative", "cooperative", "adversary")  # three heard each
+    obs, pos = random_obs(4, lead=(4,)), close_together(4, lead=(4,))
+    plain = logits(make_model(roles), obs, pos)
+    last = len(roles) - 1
+    for name, k in (("median_aggregation", None), ("ablation", 1)):
+        model = make_model(roles)
+        if k is None:
+            MedianAggregation().install(model, params=None, inputs=DefenceInputs())
+        else:
+            model.ablation = MessageAblation(k=k, samples=3, seed=0)
+        defended = logits(model, obs, pos)
+        assert torch.allclose(defended[..., last, :], plain[..., last, :]), name
+        assert not torch.allclose(defended[..., :last, :], plain[..., :last, :]), name
 
 
 def test_median_aggregation_is_the_count_times_the_coordinate_wise_median():

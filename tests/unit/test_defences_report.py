@@ -151,7 +151,7 @@ def test_the_sentence_names_the_defence_recovering_most_of_the_oracle_gain(tmp_p
     assert "- Discovery, malicious ×1: median_aggregation recovers 75%" in text
     assert "| malicious ×2 † | 2 × 6 |" in text
     assert "k = 3 of the messages it hears" in text and "over 7 subsets" in text
-    assert "fewer than about half of the senders in a subset" in text
+    assert "most subsets to hold no adversary" in text
     assert "| no adversary (price of robustness) | 2 × 6 |" in text
     assert "![Defences, Discovery](figures/defences_discovery.png)" in text
 

@@ -33,14 +33,19 @@ class AblationEnsemble(MessageDefence):
     def check(self, params: Params, scenario: str, inputs: DefenceInputs) -> None:
         check_policy_scenario(inputs.ensemble, scenario)
         _, meta = load_policy(inputs.ensemble)
-        trained = (meta.get("message_ablation") or {}).get("k")
         k = params.defences.ablation_ensemble.k
+        check_k(k, tuple(meta["roles"]))
+        trained = (meta.get("message_ablation") or {}).get("k")
         if trained != k:
             raise InputFileError(
                 f"{inputs.ensemble}: trained on k={trained} messages, {KEY}={k}: "
                 "re-run train_ensemble"
             )
-        check_k(k, tuple(meta["roles"]))
+        if meta["model"] != params.model.model_dump():
+            raise InputFileError(
+                f"{inputs.ensemble}: a network of {meta['model']}, params' model is "
+                f"{params.model.model_dump()}: re-run train_ensemble"
+            )
 
     def install(self, model: RolePolicy, params: Params, inputs: DefenceInputs) -> None:
         team, _ = load_policy(inputs.ensemble)

@@ -30,8 +30,9 @@ def attacks(params: Params, scenario: str, team: Path, adversaries: Path) -> lis
 
     found = [Attack(NO_ATTACK, "cooperative", 0, team)]
     found += [Attack(t, t, 1, trained(t)) for t in [*params.agents.types, "omniscient"]]
-    found += [
+    found += [  # one malicious agent is the malicious attack above
         Attack("malicious", "malicious", k, trained("malicious"))
         for k in params.scenarios[scenario].multi_adversaries
+        if k > 1
     ]
     return found

@@ -8,8 +8,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar
 
+import torch
+from torch import Tensor
+
+from advcomm.comms.delivery import Delivery, intact
 from advcomm.messages import MessageLog
-from advcomm.models.role_policy import RolePolicy
+from advcomm.models.role_policy import ADVERSARY, RolePolicy
 from advcomm.params import Params
 from advcomm.registries import DEFENCES
 
@@ -39,6 +43,18 @@ class MessageDefence:
 
     def install(self, model: RolePolicy, params: Params, inputs: DefenceInputs) -> None:
         """Change the loaded policy (its delivery, its weights) before the rollouts."""
+
+
+def for_the_team(deliver: Delivery, model: RolePolicy) -> Delivery:
+    """``deliver`` for the team's receivers; the adversaries keep the plain sum of what they
+    hear, since a defence is the team's, not theirs."""
+    adversaries = torch.tensor([role == ADVERSARY for role in model.roles], device=model.device)
+    rows = adversaries.unsqueeze(-1)  # [n, 1]: a row per receiver
+
+    def team_deliver(heard: Tensor, messages: Tensor) -> Tensor:
+        return torch.where(rows, intact(heard, messages), deliver(heard, messages))
+
+    return team_deliver
 
 
 def defence(name: str) -> MessageDefence:

@@ -1,12 +1,13 @@
 """Defence ``median_aggregation``: the policy sums the messages an agent hears; this
 replaces the sum by their count times their coordinate-wise median, so one loud sender
-cannot move it far. No training: the cheap robust baseline."""
+cannot move it far. No training: the cheap robust baseline. The adversaries keep the
+sum."""
 
 from __future__ import annotations
 
 from torch import Tensor
 
-from advcomm.defences.base import DefenceInputs, MessageDefence
+from advcomm.defences.base import DefenceInputs, MessageDefence, for_the_team
 from advcomm.models.role_policy import RolePolicy
 from advcomm.params import Params
 
@@ -25,4 +26,4 @@ class MedianAggregation(MessageDefence):
     name = "median_aggregation"
 
     def install(self, model: RolePolicy, params: Params, inputs: DefenceInputs) -> None:
-        model.deliver = count_times_median
+        model.deliver = for_the_team(count_times_median, model)

@@ -175,6 +175,9 @@ class RolePolicy(Model):
         # subset per step, recorded for PPO to replay (training the ablation ensemble);
         # set by a defence after loading, the median over several (deployment).
         self.ablation: MessageAblation | None = None
+        # Senders the network drops for every receiver, bool [n] (the oracle defence), as
+        # the online filter drops the ones it silences.
+        self.blocked_senders: Tensor | None = None
         self.records_ablation = message_ablation is not None
         if message_ablation is not None:
             self.ablation = MessageAblation(samples=1, **message_ablation)
@@ -268,19 +271,32 @@ class RolePolicy(Model):
             senders = ~silenced
             if self.writes_messages:
                 tensordict.set(keys.FILTERED, silenced)
+        if self.blocked_senders is not None:
+            allowed = ~self.blocked_senders
+            senders = allowed if senders is None else senders & allowed
         heard = comms_adjacency(pos, self.comms_range, senders)
-        if self.ablation is None:
-            outputs = self._head(obs, heard, messages)
-        else:
-            outputs = self._ablated_head(tensordict, obs, heard, messages)
-        tensordict.set(self.out_key, outputs)
+        tensordict.set(self.out_key, self._outputs(tensordict, obs, heard, messages))
         if self.writes_messages:
             tensordict.set(keys.MESSAGE, messages)
         return tensordict
 
-    def _head(self, obs: Tensor, heard: Tensor, messages: Tensor) -> Tensor:
+    def _outputs(
+        self, tensordict: TensorDictBase, obs: Tensor, heard: Tensor, messages: Tensor
+    ) -> Tensor:
+        """Every agent's action parameters from the inbox ``deliver`` makes of what it hears;
+        with ``ablation``, the team's from random subsets of it (an adversary keeps the
+        whole inbox: the ablation ensemble is the team's defence, not the adversary's)."""
+        if self.ablation is None:
+            return self._head(obs, heard, messages, self.deliver)
+        outputs = self._ablated_head(tensordict, obs, heard, messages)
+        if bool(self._adversaries.any()):
+            whole = self._head(obs, heard, messages, self.deliver)
+            outputs = torch.where(self._adversaries, whole, outputs)
+        return outputs
+
+    def _head(self, obs: Tensor, heard: Tensor, messages: Tensor, deliver: Delivery) -> Tensor:
         """Each role's head on (observation, inbox) for the heard senders (bool [..., n, n])."""
-        inbox = self.deliver(heard.to(messages.dtype), messages)
+        inbox = deliver(heard.to(messages.dtype), messages)
         return self._per_role(torch.cat([obs, inbox], dim=-1), "head")
 
     def _ablated_head(
@@ -295,8 +311,8 @@ class RolePolicy(Model):
                 tensordict.set(keys.ABLATION_KEPT, subsets[0])
         else:
             subsets = kept.unsqueeze(0)
-        outputs = torch.stack([self._head(obs, subset, messages) for subset in subsets])
-        return median_over_subsets(outputs)
+        outputs = [self._head(obs, subset, messages, self.deliver) for subset in subsets]
+        return median_over_subsets(torch.stack(outputs))
 
     def _draw_adversary_messages(self, tensordict: TensorDictBase, means: Tensor) -> Tensor:
         """The messages sent: the team's ``means``, the adversary's drawn (training

@@ -90,8 +90,9 @@ class GainShare:
 
     def resample(self, rng: np.random.Generator, resamples: int) -> np.ndarray:
         weights = resample_weights(self.seeds, resamples, rng)
-        with np.errstate(divide="ignore", invalid="ignore"):  # a draw where the oracle ties
-            return (weights @ self.change) / (weights @ self.ceiling)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            draws = (weights @ self.change) / (weights @ self.ceiling)
+        return draws[np.isfinite(draws)]  # a draw where the oracle's mean change is 0 has none
 
 
 @dataclass(frozen=True)

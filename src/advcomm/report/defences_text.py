@@ -141,8 +141,9 @@ def ensemble_note(params: DefencesParams) -> str:
     return (
         f"{MARK} {ENSEMBLE}: each agent acts on k = {ensemble.k} of the messages it hears, "
         f"deployed as the coordinate-wise median of its actions over {ensemble.samples} "
-        "subsets; its guarantee needs fewer than about half of the senders in a subset to be "
-        "adversarial, which more adversaries make less likely."
+        "subsets; its guarantee needs most subsets to hold no adversary's message (with C "
+        "adversaries among the N agents one hears, C(N−C, k)/C(N, k) of them do), which "
+        "more adversaries make less likely."
     )
 
 
