@@ -1,7 +1,8 @@
 """What a defence costs per step: each defence's seeded evaluation episodes against a
 plain step (defence ``none``) on the same attack, in one run.
 
-The arms are interleaved for ``--repeats`` rounds (so machine load hits every arm alike);
+After a round that warms every arm up, the arms are interleaved for ``--repeats`` rounds,
+each starting one arm later (so machine load and order hit every arm alike);
 it prints each defence's median wall time per environment step (the log's whole time over
 its steps, the env and policy set-up included) and its ratio to
 ``none``. The inputs are a run's seed folder layout, as the ``defences`` stage reads it:
@@ -57,11 +58,13 @@ def main() -> None:
         arm.check(params, args.scenario, inputs)
     steps = params.scenarios[args.scenario].max_steps
     times: dict[str, list[float]] = {name: [] for name in arms}
-    for _ in range(args.repeats):
-        for name, arm in arms.items():
+    names = list(arms)
+    for round_ in range(args.repeats + 1):  # round 0 warms every arm up, untimed
+        for name in names[round_ % len(names) :] + names[: round_ % len(names)]:
             start = time.perf_counter()
-            defended_log(arm, params, args.scenario, args.attack, policy, inputs)
-            times[name].append((time.perf_counter() - start) / steps)
+            defended_log(arms[name], params, args.scenario, args.attack, policy, inputs)
+            if round_:
+                times[name].append((time.perf_counter() - start) / steps)
     medians = {name: statistics.median(values) for name, values in times.items()}
     episodes = params.collect.episodes
     print(f"{args.scenario}, attack {args.attack}, {episodes} episodes side by side, {steps} steps")
