@@ -20,20 +20,16 @@ import time
 from pathlib import Path
 
 import torch
-import yaml
 
 from advcomm.defences import DefenceInputs, defence, defended_log
 from advcomm.params import Params, parse_params
-from advcomm.profiles import merge
+from advcomm.profiles import applied
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def params_for(profile: Path, seed: int) -> Params:
-    raw = merge(
-        yaml.safe_load((ROOT / "params.yaml").read_text()), yaml.safe_load(profile.read_text())
-    )
-    return parse_params(raw).for_seed(seed)
+    return parse_params(applied(ROOT / "params.yaml", profile)).for_seed(seed)
 
 
 def main() -> None:
