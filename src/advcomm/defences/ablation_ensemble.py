@@ -1,9 +1,9 @@
 """Defence ``ablation_ensemble`` (Sun et al., "Certifiably Robust Policy Learning against
 Adversarial Multi-Agent Communication", ICLR 2023): the team's policy, trained by stage
 ``train_ensemble`` to act on ``k`` random messages of those it hears, acts at deployment
-on the coordinate-wise median of its actions over ``samples`` such subsets. While fewer
-than about half of a subset's draws hold an adversary, the median stays with the clean
-ones. The attack's adversary keeps its own trained weights."""
+on the coordinate-wise median of its actions over ``samples`` such subsets. While most
+subsets hold no adversary's message, the median stays with the clean ones. The attack's
+adversary keeps its own trained weights."""
 
 from __future__ import annotations
 
