@@ -19,12 +19,11 @@ SCENARIO_MODULES = {"discovery": discovery, "vip": vip}
 ROOT = Path(__file__).resolve().parents[1]
 
 
-# The end-to-end files, each a DAG run, longest first (their module fixtures took 738, 510
-# and 361 s on the 2-core machine, `--durations`, 2026-12-21).
+# The end-to-end files, each a DAG run, longest first (the smoke DAG took 738 s on the
+# 2-core machine on 2026-12-21 and 1620 s on 2026-12-22, when it ran at half speed).
 DAG_FILES = (
     "tests/e2e/test_smoke_pipeline.py",
-    "tests/e2e/test_seeds_on_cluster.py",
-    "tests/e2e/test_extension_pipeline.py",
+    "tests/e2e/test_extension_on_cluster.py",
 )
 
 
@@ -32,8 +31,8 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     """Hand `make test`'s workers the longest work first (``--dist loadfile
     --no-loadscope-reorder``: files in this order, each file's tests on one worker so its
     module fixtures run once). On two workers the smoke DAG then runs on one while the
-    cluster and extension DAGs run in turn on the other, and the short files fill in
-    behind them; in collection order one worker would run two DAGs and the other wait."""
+    extension-on-a-cluster DAG runs on the other, and the short files fill in behind
+    them; in collection order one worker could run both DAGs and the other wait."""
     missing = [path for path in DAG_FILES if not (ROOT / path).is_file()]
     if missing:  # a renamed DAG file would silently fall back to collection order
         raise pytest.UsageError(f"tests/conftest.py: DAG_FILES names no file {missing}")

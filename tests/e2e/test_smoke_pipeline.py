@@ -1,6 +1,7 @@
 """The whole DAG on the smoke profile (one seed, run in each stage's process), in a
-throw-away copy of this checkout; several seeds on a Ray cluster are
-tests/e2e/test_seeds_on_cluster.py."""
+throw-away copy of this checkout; several seeds on a Ray cluster, with a scenario,
+detector and defence added as docs/extending.md shows, are
+tests/e2e/test_extension_on_cluster.py."""
 
 import json
 import os
@@ -19,6 +20,8 @@ from advcomm.report.thesis_numbering import THESIS_TABLES
 ROOT = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.e2e
 ENV = {**os.environ, "PATH": f"{Path(sys.executable).parent}:{os.environ['PATH']}"}
+# 738 s on the 2-core machine on 2026-12-21, 1620 s on 2026-12-22 (half speed that day)
+DAG_TIMEOUT_S = 3600
 
 # every stage that trains, collects messages or rolls out a policy: all build the graph
 TRAINING_COLLECTION_ROLLOUTS = re.compile(
@@ -34,7 +37,7 @@ def smoke_copy(tmp_path_factory) -> Path:
         capture_output=True,
         text=True,
         env=ENV,
-        timeout=1800,
+        timeout=DAG_TIMEOUT_S,
     )
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     return dest

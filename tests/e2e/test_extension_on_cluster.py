@@ -1,9 +1,13 @@
-"""Two seeds of the smoke DAG fanned out on a real two-node Ray cluster on this machine.
+"""A scenario, a detector and a defence added as docs/extending.md shows (one module each,
+plus the scenario's params.yaml section and the defence's name), run unedited through the
+smoke DAG with two seeds fanned out on a real two-node Ray cluster on this machine.
 
-The copy runs one scenario (VIP) with two agent types (faulty, for H1, and malicious, for
-the omniscient and multi-adversary stages) and two defences at the smoke profile's sizes:
-every stage family runs, for both seeds, each seed's work as a Ray task on either node,
-in minutes; the whole DAG with one seed is tests/e2e/test_smoke_pipeline.py.
+The copy's params hold only the example scenario at the smoke profile's sizes, two agent
+types (faulty, for H1, and malicious, for the omniscient and multi-adversary stages) and
+three defences: every stage family runs, for both seeds, each seed's work as a Ray task on
+either node. The thesis scenarios' whole DAG with one seed is
+tests/e2e/test_smoke_pipeline.py. One DAG run covers both concerns because each run's cost
+is its stages' start-up, not their work.
 """
 
 import contextlib
@@ -19,13 +23,17 @@ import mlflow
 import pandas as pd
 import psutil
 import pytest
+import torch
 import yaml
 
-ROOT = Path(__file__).resolve().parents[2]
+from docs_examples import module_blocks, params_section
+
 pytestmark = pytest.mark.e2e
+SCENARIO = "rendezvous"
 SEEDS = [0, 1]
 TYPES = ["faulty", "malicious"]
-DEFENCES = ["none", "oracle"]  # the defences stage family; all six: test_smoke_pipeline.py
+DEFENCES = ["none", "oracle", "norm_clip"]  # all six built-in ones: test_smoke_pipeline.py
+KINDS = ("statistics", "scores", "filtering", "omniscient", "multi_adversary")
 NODE_IP = "127.0.0.2"  # loopback that Ray does not map to the network address
 RAY = str(Path(sys.executable).parent / "ray")
 # Ray 2.60's nodes and drivers authenticate with a token (README, "Seeds"). `ray start
@@ -37,6 +45,8 @@ ENV = {
     "RAY_AUTH_MODE": "token",
     "RAY_AUTH_TOKEN": secrets.token_hex(32),
 }
+# a DAG run's wall time on the 2-core machine was up to 2.2x that of other days (2026-12-22)
+REPRO_TIMEOUT_S = 3600
 
 
 def free_port() -> int:
@@ -101,17 +111,32 @@ def repro(copy: Path, *args: str) -> subprocess.CompletedProcess:
         "PYTHONPATH": str(copy / "src"),  # the copy's code, on every node
     }
     return subprocess.run(
-        ["dvc", "repro", *args], cwd=copy, capture_output=True, text=True, env=env, timeout=2400
+        ["dvc", "repro", *args],
+        cwd=copy,
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=REPRO_TIMEOUT_S,
     )
 
 
 @pytest.fixture(scope="module")
-def cluster_copy(scratch_copy, tmp_path_factory, ray_cluster) -> Path:
-    dest = scratch_copy(tmp_path_factory.mktemp("cluster"), ENV)
+def extended_copy(scratch_copy, tmp_path_factory, ray_cluster) -> Path:
+    dest = scratch_copy(tmp_path_factory.mktemp("extended"), ENV)
+    modules = module_blocks()
+    assert sorted(modules) == [
+        "src/advcomm/defences/norm_clip.py",
+        "src/advcomm/detection/norm.py",
+        f"src/advcomm/scenarios/{SCENARIO}.py",
+    ]
+    for path, code in modules.items():
+        (dest / path).write_text(code)
     params = yaml.safe_load((dest / "params.yaml").read_text())
-    params["scenarios"] = {"vip": params["scenarios"]["vip"]}
-    params["agents"]["types"] = TYPES
+    section = params_section()["scenarios"][SCENARIO]
+    params["scenarios"] = {SCENARIO: {**section, "num_envs": 2, "max_steps": 16}}
+    params["detection"].update(detector="norm", options={})
     params["defences"]["run"] = DEFENCES
+    params["agents"]["types"] = TYPES
     params |= {"seeds": SEEDS, "parallel": {"workers": 2, "address": ray_cluster}}
     (dest / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
     result = repro(dest)
@@ -124,9 +149,36 @@ def runs(copy: Path) -> list:
     return mlflow.search_runs(experiment_names=["advcomm"], output_format="list")
 
 
+def test_the_new_scenarios_stages_ran_with_the_new_detector_and_defence(extended_copy):
+    lock = yaml.safe_load((extended_copy / "dvc.lock").read_text())["stages"]
+    expected = {
+        f"train_coop@{SCENARIO}",
+        f"train_omniscient@{SCENARIO}",
+        f"train_detector@{SCENARIO}",
+        f"learning@{SCENARIO}",
+        "report",
+        *(f"train_adversary@{SCENARIO}-{t}" for t in TYPES),
+        *(f"filtered_rollouts@{SCENARIO}-{t}" for t in TYPES),
+        *(f"defences@{SCENARIO}-{d}" for d in DEFENCES),
+    }
+    assert expected <= set(lock)
+    for seed in SEEDS:
+        saved = torch.load(
+            extended_copy / "data" / SCENARIO / "detector" / f"seed_{seed}" / "detector.pt",
+            weights_only=True,
+        )
+        assert saved["detector"] == "norm"
+        played = pd.read_csv(
+            extended_copy
+            / f"reports/scenarios/{SCENARIO}/defences/norm_clip/seed_{seed}.csv"
+        )
+        assert set(played.attack) == {"none", *TYPES, "omniscient"}
+        assert (played.defence == "norm_clip").all()
+
+
 @pytest.mark.parametrize("seed", SEEDS)
-def test_every_seed_has_its_own_results(cluster_copy, seed):
-    data = cluster_copy / "data" / "vip"
+def test_every_seed_has_its_own_results(extended_copy, seed):
+    data = extended_copy / "data" / SCENARIO
     for path in (
         f"coop/seed_{seed}/policy.pt",
         f"adv/malicious/seed_{seed}/policy.pt",
@@ -138,12 +190,12 @@ def test_every_seed_has_its_own_results(cluster_copy, seed):
         f"multi/seed_{seed}/4.json",
     ):
         assert (data / path).is_file(), path
-    episodes = cluster_copy / "reports" / "scenarios" / "vip" / "stats" / f"seed_{seed}"
+    episodes = extended_copy / "reports" / "scenarios" / SCENARIO / "stats" / f"seed_{seed}"
     assert set(pd.read_csv(episodes / "episodes.csv").seed) == {seed}
 
 
-def test_each_seed_ran_on_the_cluster_in_its_own_run_under_its_stage(cluster_copy):
-    found = runs(cluster_copy)
+def test_each_seed_ran_on_the_cluster_in_its_own_run_under_its_stage(extended_copy):
+    found = runs(extended_copy)
     stage_runs = {r.info.run_id: r for r in found if "dvc_stage" in r.data.tags}
     assert all(r.data.tags["seeds"] == "0,1" for r in stage_runs.values())
     seed_runs = [r for r in found if "seed" in r.data.tags]
@@ -157,36 +209,47 @@ def test_each_seed_ran_on_the_cluster_in_its_own_run_under_its_stage(cluster_cop
     assert all(r.data.params and r.data.metrics for r in trained)
 
 
-def test_tables_pool_both_seeds_with_intervals(cluster_copy):
-    tables = cluster_copy / "reports" / "tables"
-    for table in ("6.8", "6.10", "6.11", "6.12", "6.13"):
-        side = pd.read_csv(tables / f"table_{table}.csv").dropna(subset=["mean_ours"])
-        assert len(side) and (side.n_seeds == len(SEEDS)).all(), table
-        assert (side.low_ours <= side.mean_ours).all() and (side.mean_ours <= side.high_ours).all()
-        per_seed = pd.read_csv(tables / "seeds" / f"table_{table}.csv")
-        assert sorted(per_seed.seed.unique()) == SEEDS
-    report = (cluster_copy / "reports" / "REPORT.md").read_text()
+@pytest.mark.parametrize("kind", KINDS)
+def test_tables_pool_both_seeds_marked_not_in_the_thesis(extended_copy, kind):
+    tables = extended_copy / "reports" / "tables"
+    ours = pd.read_csv(tables / f"table_{SCENARIO}-{kind}.csv").dropna(subset=["mean_ours"])
+    assert len(ours) and ours["mean_thesis"].isna().all()
+    assert (ours.n_seeds == len(SEEDS)).all()
+    assert (ours.low_ours <= ours.mean_ours).all() and (ours.mean_ours <= ours.high_ours).all()
+    per_seed = pd.read_csv(tables / "seeds" / f"table_{SCENARIO}-{kind}.csv")
+    assert sorted(per_seed.seed.unique()) == SEEDS
+    assert "not in the thesis" in (tables / f"table_{SCENARIO}-{kind}.md").read_text()
+
+
+def test_the_report_has_the_scenarios_rows_verdicts_and_pooled_seeds(extended_copy):
+    tables = extended_copy / "reports" / "tables"
+    rows = set(pd.read_csv(tables / f"table_{SCENARIO}-statistics.csv").row)
+    assert {"Cooperative messages", "Faulty messages", "Omniscient messages"} <= rows
+    report = (extended_copy / "reports" / "REPORT.md").read_text()
+    assert "Rendezvous" in report and report.count("**H1**") == 1
     assert "- seeds pooled: `0, 1`" in report
     assert "] (2) |" in report
     label = re.escape("P(2 adversaries: team reward with filter > without, paired)")
-    improvement = label + r" = [^\n]*" + re.escape("(N = 2 seed(s))")
-    assert re.search(improvement, report)
+    assert re.search(label + r" = [^\n]*" + re.escape("(N = 2 seed(s))"), report)
+    figures = extended_copy / "reports" / "figures"
+    assert (figures / f"figure_{SCENARIO}-curves.png").is_file()
+    assert (tables / f"learning_{SCENARIO}.csv").is_file()
 
 
-def test_a_second_repro_runs_nothing(cluster_copy):
-    result = repro(cluster_copy)
+def test_a_second_repro_runs_nothing(extended_copy):
+    result = repro(extended_copy)
     assert result.returncode == 0, result.stderr
     assert "Running stage" not in result.stdout
 
 
-def test_an_added_seed_runs_only_its_own_work(cluster_copy):
+def test_an_added_seed_runs_only_its_own_work(extended_copy):
     """Last: it changes the copy's seeds. The stage keeps the finished seeds 0 and 1."""
-    params = yaml.safe_load((cluster_copy / "params.yaml").read_text())
+    params = yaml.safe_load((extended_copy / "params.yaml").read_text())
     params["seeds"] = [*SEEDS, 2]
-    (cluster_copy / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
-    policy = cluster_copy / "data" / "vip" / "coop" / "seed_0" / "policy.pt"
+    (extended_copy / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
+    policy = extended_copy / "data" / SCENARIO / "coop" / "seed_0" / "policy.pt"
     before = policy.read_bytes(), policy.stat().st_mtime_ns
-    result = repro(cluster_copy, "--single-item", "train_coop@vip")
+    result = repro(extended_copy, "--single-item", f"train_coop@{SCENARIO}")
     assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-2000:]
     assert "train_coop: seeds [0, 1] are up to date; running [2]" in result.stdout
     assert (policy.read_bytes(), policy.stat().st_mtime_ns) == before
