@@ -169,8 +169,7 @@ def test_the_new_scenarios_stages_ran_with_the_new_detector_and_defence(extended
         )
         assert saved["detector"] == "norm"
         played = pd.read_csv(
-            extended_copy
-            / f"reports/scenarios/{SCENARIO}/defences/norm_clip/seed_{seed}.csv"
+            extended_copy / f"reports/scenarios/{SCENARIO}/defences/norm_clip/seed_{seed}.csv"
         )
         assert set(played.attack) == {"none", *TYPES, "omniscient"}
         assert (played.defence == "norm_clip").all()
