@@ -29,7 +29,7 @@ lint: $(STAMP) ## ruff on the sources, stages, tests, benchmarks and tools
 	$(VENV)/bin/ruff check src stages tests benchmarks tools
 
 # One worker per usable CPU (nproc: affinity and cpusets count, hyperthreads too), at most
-# four: the three end-to-end DAG runs are the critical path. Which tests share a worker:
+# four: the two end-to-end DAG runs are the critical path. Which tests share a worker:
 # tests/conftest.py, pytest_collection_modifyitems.
 TEST_WORKERS ?= $(shell nproc)
 test: lint ## lint, then the test suite (unit, integration, smoke end-to-end); TEST_WORKERS=0 runs it without workers

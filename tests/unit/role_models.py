@@ -53,14 +53,28 @@ def make_model(
         **config_kwargs,
     )
     config.is_critic = is_critic
+    return seeded_model(config, input_spec, output_spec, action_spec, seed=seed)
+
+
+def seeded_model(
+    config,
+    input_spec: Composite,
+    output_spec: Composite,
+    action_spec: Composite,
+    *,
+    seed: int,
+    centralised: bool = False,
+):
+    """``config``'s model for the agent group of ``input_spec`` (parameters shared, on the
+    CPU), its weights drawn from ``seed``: what BenchMARL's experiment would build."""
     torch.manual_seed(seed)
     return config.get_model(
         input_spec=input_spec,
         output_spec=output_spec,
         agent_group=keys.GROUP,
         input_has_agent_dim=True,
-        n_agents=n,
-        centralised=False,
+        n_agents=input_spec[keys.GROUP].shape[0],
+        centralised=centralised,
         share_params=True,
         device="cpu",
         action_spec=action_spec,

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import pytest
 import torch
+from role_models import seeded_model
 from tensordict import TensorDict
 from torchrl.data import Composite, Unbounded
 
@@ -28,17 +29,8 @@ def make_critic(roles=ROLES_4, mode="cooperative", seed=0, centralised=False, **
     )
     config = RoleCriticConfig(roles=tuple(roles), num_cells=[16], mode=mode, **config_kwargs)
     config.is_critic = True
-    torch.manual_seed(seed)
-    return config.get_model(
-        input_spec=input_spec,
-        output_spec=output_spec,
-        agent_group=keys.GROUP,
-        input_has_agent_dim=True,
-        n_agents=n,
-        centralised=centralised,
-        share_params=True,
-        device="cpu",
-        action_spec=Composite(),
+    return seeded_model(
+        config, input_spec, output_spec, Composite(), seed=seed, centralised=centralised
     )
 
 
