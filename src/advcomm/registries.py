@@ -124,10 +124,10 @@ AGENT_TYPES = LazyRegistry(
 DETECTORS = LazyRegistry(
     "detector",
     {
-        "dominant": "advcomm.detection.gnn:DominantDetector",
-        "anomalydae": "advcomm.detection.gnn:AnomalyDAEDetector",
-        "cola": "advcomm.detection.gnn:CoLADetector",
-        "ocgnn": "advcomm.detection.gnn:OCGNNDetector",
+        "dominant": "advcomm.detection.dominant:DominantDetector",
+        "anomalydae": "advcomm.detection.anomalydae:AnomalyDAEDetector",
+        "cola": "advcomm.detection.cola:CoLADetector",
+        "ocgnn": "advcomm.detection.ocgnn:OCGNNDetector",
         "zscore": "advcomm.detection.zscore:ZScoreDetector",
     },
     package="advcomm.detection",

@@ -19,7 +19,8 @@ from torch_geometric.nn import GCN
 from advcomm.comms import comms_adjacency
 from advcomm.detection import make_detector, window_graphs
 from advcomm.detection.base import TemporalDetector
-from advcomm.detection.gnn import DominantDetector, check_plain_gcn, gcn_adjacency
+from advcomm.detection.dominant import DominantDetector
+from advcomm.detection.gcn_blocks import check_plain_gcn, gcn_adjacency
 
 W, A, D = 10, 6, 32  # the default detector's window and the benchmark's team / message size
 RTOL, ATOL = 1e-5, 1e-6

@@ -8,14 +8,12 @@ from __future__ import annotations
 
 from typing import Any
 
+from advcomm.detection.anomalydae import AnomalyDAEDetector
 from advcomm.detection.base import DetectorFileError, NotFittedError, TemporalDetector
-from advcomm.detection.gnn import (
-    AnomalyDAEDetector,
-    CoLADetector,
-    DominantDetector,
-    GraphDetector,
-    OCGNNDetector,
-)
+from advcomm.detection.cola import CoLADetector
+from advcomm.detection.dominant import DominantDetector
+from advcomm.detection.gnn import GraphDetector
+from advcomm.detection.ocgnn import OCGNNDetector
 from advcomm.detection.zscore import ZScoreDetector
 from advcomm.registries import DETECTORS
 
