@@ -1,10 +1,11 @@
 # CPU reproduction profile: the whole DAG for params.yaml's three seeds, all three at a time,
-# in one sitting of about two hours on a 2-core CPU (`make reproduce-cpu`).
+# on a 2-core CPU (`make reproduce-cpu`): 204 min 48 s with the defences stages (decisions,
+# "The CPU run with the defences").
 # The thesis's scenarios, rules, learning rate and discount; what the thesis leaves to the
 # compute budget is cut: fewer environments, shorter VIP episodes (250 steps, two waves of
 # projectiles), smaller networks, fewer iterations and PPO epochs, and a 10-epoch detector;
 # evaluations keep 128 episodes per seed (power), run side by side as envs. The iteration
-# counts are what fits the two hours here; longer runs (150 adversary iterations) and what they showed: docs/decisions.md, "The CPU
+# counts were sized for two hours before the defences stages; longer runs (150 adversary iterations) and what they showed: docs/decisions.md, "The CPU
 # reproduction profile".
 parallel:
   workers: 3   # a stage's three seeds at once on 2 cores (decisions: "Three seeds at a time")
