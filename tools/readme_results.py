@@ -124,8 +124,8 @@ def percent(value: float) -> str:
 
 def defence_lines(tables: Path) -> list[str]:
     """Per scenario and attack, the defence other than the oracle that recovers most of the
-    oracle's gain, with its interval, or that the oracle gains nothing; one line for a run
-    that predates the defences stage."""
+    oracle's gain, with its interval, or that the oracle's gain is not clear of 0; one line
+    for a run that predates the defences stage."""
     path = tables / "defences.csv"
     if not path.is_file():
         return ["- The committed run predates the `defences` stage (no `tables/defences.csv`)."]
@@ -142,7 +142,8 @@ def defence_lines(tables: Path) -> list[str]:
         gain = oracle.iloc[0]
         if not gain["change_low"] > 0:
             interval = f"{signed(gain['change_low'])}, {signed(gain['change_high'])}"
-            lines.append(f"- {where}: the oracle gains nothing ({interval}): nothing to recover")
+            quiet = f"the oracle's gain is not clear of 0 ({interval}): nothing to recover"
+            lines.append(f"- {where}: {quiet}")
             continue
         shares = rows[(rows["defence"] != "oracle") & rows["oracle_share"].notna()]
         if shares.empty:

@@ -163,7 +163,8 @@ def test_an_oracle_that_gains_nothing_leaves_nothing_to_recover(tmp_path):
     single = found.attacks[1]
     assert all(d.share is None for d in single.defended)
     assert best_line("Discovery", single) == (
-        "Discovery, malicious ×1: the oracle gains nothing (+0 [+0, +0]): nothing to recover."
+        "Discovery, malicious ×1: the oracle's gain is not clear of 0 (+0 [+0, +0]): "
+        "nothing to recover."
     )
 
 

@@ -222,7 +222,8 @@ def test_the_block_names_the_defence_that_recovers_most_of_the_oracles_gain(tmp_
         "- VIP, malicious ×1: `median_aggregation` recovers 62% [31%, 90%] of the oracle's gain"
         in block
     )
-    assert "- VIP, faulty ×1: the oracle gains nothing (−2.0, 4.0): nothing to recover" in block
+    quiet = "- VIP, faulty ×1: the oracle's gain is not clear of 0 (−2.0, 4.0): nothing to recover"
+    assert quiet in block
     assert "none ×0" not in block
 
 

@@ -119,14 +119,14 @@ def table_lines(found: ScenarioDefences) -> list[str]:
 
 def best_line(title: str, attack: Attack) -> str | None:
     """Which defence other than the oracle recovers most of its gain on ``attack`` (or
-    that the oracle gains nothing); None without an oracle or another defence."""
+    that the oracle's gain is not clear of 0); None without an oracle or another defence."""
     oracle = attack.oracle
     if oracle is None:
         return None
     where = f"{title}, {attack.label}"
     if not gains(oracle.change):
         change = _interval(oracle.change, signed=True)
-        return f"{where}: the {CEILING} gains nothing ({change}): nothing to recover."
+        return f"{where}: the {CEILING}'s gain is not clear of 0 ({change}): nothing to recover."
     others = [d for d in attack.defended if d.share is not None]
     if not others:
         return None
