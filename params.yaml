@@ -3,7 +3,7 @@
 seeds: [0, 1, 2]      # every training, collection, detector and rollout result, once per seed
 parallel:             # where independent per-seed work runs; changes no result
   workers: 0          # at most this many at a time; 0: one per CPU core
-  address: null       # a Ray cluster (e.g. 127.0.0.2:6379); null: a local Ray per stage
+  address: null       # a Ray cluster (e.g. 127.0.0.2:6379; "local": a fresh Ray per stage); null: forked processes
 device: auto          # auto | cpu | cuda
 
 scenarios:
@@ -20,6 +20,11 @@ scenarios:
       covering_rew_coeff: 10
       shared_reward: false
     multi_adversaries: [3, 6]   # malicious agents added to the 5 cooperative ones (Table 6.7)
+    schedule:         # this scenario's own training counts; null: schedule's (below)
+      cooperative_iterations: null
+      adversary_iterations: null
+      omniscient_iterations: null
+      ensemble_iterations: null
   vip:                # Table B.2
     num_envs: 60
     max_steps: 500
@@ -43,6 +48,11 @@ scenarios:
       stop_reward: proportional   # a stop pays projectile_max_reward * dist / projectile_radius (owner's decision)
       shared_reward: false
     multi_adversaries: [2, 4]   # added to the VIP and 3 regular agents (Table 6.13)
+    schedule:
+      cooperative_iterations: null
+      adversary_iterations: null
+      omniscient_iterations: null
+      ensemble_iterations: null
 
 check:                # stage random_baseline: random-policy baseline of each scenario
   episodes: 2

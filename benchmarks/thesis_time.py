@@ -51,6 +51,16 @@ TRAINING_COUNTS = {
 }
 
 
+def training_count(params: Params, stage: str) -> int:
+    """A training stage's iteration count: its scenario's own (``scenarios.<s>.schedule``)
+    where it has one, else ``schedule``'s. The scenario is the stage's item up to any
+    ``-``, as DVC names ``foreach`` and ``matrix`` items."""
+    base, _, item = stage.partition("@")
+    scenario = item.split("-")[0]
+    schedule = params.schedule_of(scenario) if scenario in params.scenarios else params.schedule
+    return getattr(schedule, TRAINING_COUNTS[base])
+
+
 @dataclass
 class StageTime:
     stage: str
@@ -135,7 +145,7 @@ def describe(
     if base in TRAINING_COUNTS and run_ids:
         timed.unit = "iteration"
         timed.measured_units, timed.per_unit_s = iteration_seconds(client, run_ids[0])
-        timed.thesis_units = getattr(thesis.schedule, TRAINING_COUNTS[base])
+        timed.thesis_units = training_count(thesis, timed.stage)
     elif base == "train_detector" and run_ids:
         timed.unit = "epoch"
         timed.measured_units = copy.detection.epochs

@@ -1,17 +1,23 @@
 # CPU reproduction profile: the whole DAG for params.yaml's three seeds, all three at a time,
-# on a 2-core CPU (`make reproduce-cpu`): 204 min 48 s with the defences stages (decisions,
-# "The CPU run with the defences").
+# on a 2-core CPU (`make reproduce-cpu`). The run of 3c9b9fa took 204 min 48 s (decisions,
+# "The CPU run with the defences"); VIP's own schedule and forked jobs are expected to take
+# about 54 min off it (decisions: "VIP's own schedule", "Seeds"), under the 180-min sitting.
 # The thesis's scenarios, rules, learning rate and discount; what the thesis leaves to the
 # compute budget is cut: fewer environments, shorter VIP episodes (250 steps, two waves of
 # projectiles), smaller networks, fewer iterations and PPO epochs, and a 10-epoch detector;
-# evaluations keep 128 episodes per seed (power), run side by side as envs. The iteration
-# counts were sized for two hours before the defences stages; longer runs (150 adversary iterations) and what they showed: docs/decisions.md, "The CPU
+# evaluations keep 128 episodes per seed (power), run side by side as envs. Longer runs
+# (150 adversary iterations) and what they showed: docs/decisions.md, "The CPU
 # reproduction profile".
 parallel:
   workers: 3   # a stage's three seeds at once on 2 cores (decisions: "Three seeds at a time")
 scenarios:
   discovery: {num_envs: 32, max_steps: 200}
-  vip: {num_envs: 32, max_steps: 250}
+  vip:
+    num_envs: 32
+    max_steps: 250
+    # VIP's team ignores its messages, and in the run of 3c9b9fa none of its 12 adversary
+    # curves rose past two standard errors in 60 iterations (decisions: "VIP's own schedule")
+    schedule: {adversary_iterations: 20, omniscient_iterations: 10, ensemble_iterations: 10}
 model:
   message_dim: 16
   num_cells: [64, 64]
@@ -20,7 +26,7 @@ training:
   minibatch_size: 800
   checkpoint_every: 10
 schedule:
-  cooperative_iterations: 60   # VIP's team levels off by about 40; Discovery's keeps rising (decisions)
+  cooperative_iterations: 60   # both teams still rise at 60 (docs/results/cpu/curves)
   adversary_iterations: 60     # the thesis's 100 and our 150 do not fit one sitting
   omniscient_iterations: 30
   ensemble_iterations: 20     # the ablation ensemble's fine-tuning (decisions: "Defences")

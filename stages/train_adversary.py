@@ -23,7 +23,7 @@ def train(job: SeedJob) -> None:
         scenario=job.args.scenario,
         agent_type=job.args.agent_type,
         mode="adversarial",
-        iterations=job.params.schedule.adversary_iterations,
+        iterations=job.params.schedule_of(job.args.scenario).adversary_iterations,
         out_dir=job.out,
         checkpoints=job.args.checkpoints,
         tracking_uri=tracking_uri(),

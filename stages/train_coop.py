@@ -18,7 +18,7 @@ def train(job: SeedJob) -> None:
         scenario=job.args.scenario,
         agent_type="cooperative",
         mode="cooperative",
-        iterations=job.params.schedule.cooperative_iterations,
+        iterations=job.params.schedule_of(job.args.scenario).cooperative_iterations,
         out_dir=job.out,
         checkpoints=job.args.checkpoints,
         tracking_uri=tracking_uri(),

@@ -31,7 +31,7 @@ def train(job: SeedJob) -> None:
         scenario=job.args.scenario,
         agent_type="cooperative",
         mode="cooperative",
-        iterations=params.schedule.ensemble_iterations,
+        iterations=params.schedule_of(job.args.scenario).ensemble_iterations,
         out_dir=job.out,
         checkpoints=job.args.checkpoints,
         tracking_uri=tracking_uri(),

@@ -35,7 +35,7 @@ def train(job: SeedJob) -> None:
         scenario=job.args.scenario,
         agent_type="omniscient",  # the malicious reward; the filter is what differs
         mode="adversarial",
-        iterations=params.schedule.omniscient_iterations,
+        iterations=params.schedule_of(job.args.scenario).omniscient_iterations,
         out_dir=job.out,
         checkpoints=job.args.checkpoints,
         tracking_uri=tracking_uri(),

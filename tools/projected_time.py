@@ -28,7 +28,7 @@ from advcomm.engine import worker_count
 from advcomm.params import Params
 
 sys.path.insert(0, str(ROOT / "benchmarks"))
-from thesis_time import TRAINING_COUNTS, StageTime
+from thesis_time import TRAINING_COUNTS, StageTime, training_count
 
 
 @dataclass(frozen=True)
@@ -71,7 +71,7 @@ def stage_times(path: Path, params: Params) -> list[StageTime]:
             raise ValueError(f"{shown(path)}: no column {err}") from None
         base = timed.stage.split("@")[0]
         if base in TRAINING_COUNTS:
-            timed.thesis_units = getattr(params.schedule, TRAINING_COUNTS[base])
+            timed.thesis_units = training_count(params, timed.stage)
         elif base == "train_detector":
             timed.thesis_units = params.detection.epochs
         times.append(timed)

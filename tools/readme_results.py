@@ -21,6 +21,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from advcomm.report.defences import NOTHING_TO_RECOVER, clear_of_zero
 from advcomm.report.document import agreement_counts
 from advcomm.report.verdicts import LEARNING_WINDOW, learning
 from advcomm.scenarios.registry import scenario_card
@@ -140,10 +141,9 @@ def defence_lines(tables: Path) -> list[str]:
         if oracle.empty:
             continue
         gain = oracle.iloc[0]
-        if not gain["change_low"] > 0:
+        if not clear_of_zero(gain["change_low"]):
             interval = f"{signed(gain['change_low'])}, {signed(gain['change_high'])}"
-            quiet = f"the oracle's gain is not clear of 0 ({interval}): nothing to recover"
-            lines.append(f"- {where}: {quiet}")
+            lines.append(f"- {where}: {NOTHING_TO_RECOVER.format(interval=interval)}")
             continue
         shares = rows[(rows["defence"] != "oracle") & rows["oracle_share"].notna()]
         if shares.empty:

@@ -43,17 +43,19 @@ if [ "$mode" = status ]; then
   [ $(( $(date +%s) - seen )) -le 60 ] && state=running
   echo "$dest: commit $(git log -1 --format='%h (%s)')"
   echo "$count sitting(s) so far, $(( wall / 3600 )) h $(( wall % 3600 / 60 )) min of dvc repro; $state (last seen $(date -u -d "@$seen" '+%Y-%m-%d %H:%M UTC'))"
-  read -r coop adv omni < <(python -c 'import yaml; s = yaml.safe_load(open("params.yaml")).get("schedule", {})
-print(*(s.get(k, "?") for k in ("cooperative_iterations", "adversary_iterations", "omniscient_iterations")))')
   echo "training curves written since the last sitting began (last iteration of the schedule's):"
-  find data -name curve.csv -newermt "@$start" | sort | while read -r curve; do
-    case "$curve" in
-      */coop/*) of=$coop ;;
-      */adv/omniscient/*) of=$omni ;;
-      *) of=$adv ;;
-    esac
-    echo "  $curve: $(tail -n 1 "$curve" | cut -d, -f1) of $of"
-  done
+  # data/<scenario>/<coop | adv/<type> | ensemble>/...: its count, the scenario's own if any
+  find data -name curve.csv -newermt "@$start" | sort | python -c 'import sys, yaml
+params = yaml.safe_load(open("params.yaml"))
+for curve in sys.stdin.read().split():
+    parts = curve.split("/")
+    count = {"coop": "cooperative", "ensemble": "ensemble"}.get(parts[2], "adversary")
+    count = "omniscient" if parts[2:4] == ["adv", "omniscient"] else count
+    own = params.get("scenarios", {}).get(parts[1], {}).get("schedule", {})
+    key = f"{count}_iterations"
+    of = own.get(key) or params.get("schedule", {}).get(key, "?")  # null: the schedule count
+    last = open(curve).read().split()[-1].split(",")[0]
+    print(f"  {curve}: {last} of {of}")'
   exit 0
 fi
 if [ "$mode" = run ]; then

@@ -1,18 +1,25 @@
-"""Independent jobs of one stage, side by side on Ray (local, or a cluster's address).
+"""Independent jobs of one stage, side by side: on this machine, or on a Ray cluster.
 
-Ray places the jobs; we only keep at most ``parallel.workers`` of them in flight (Ray's
-pattern for limiting pending tasks) and note each one as it finishes, so a run killed
-half-way keeps the jobs that completed. With one worker, or one job, and no cluster
-address, the jobs run in this process: no Ray start-up for the smoke profile's single
-seed. A cluster's nodes must see the project at the same path (a shared filesystem):
+At most ``parallel.workers`` jobs are in flight, and each is noted as it finishes, so a
+run killed half-way keeps the jobs that completed. On this machine each job runs in a
+forked child of the stage's process, which inherits its imports: a job starts at once,
+where a fresh Ray instance and its workers' imports cost about 11 s per stage here
+(docs/decisions.md, "Seeds"). With one worker, or one job, the jobs run in this process.
+On a Ray cluster (``parallel.address``; ``"local"``: a fresh Ray instance on this machine)
+Ray places them; its nodes must see the project at the same path (a shared filesystem):
 each job changes into it first, and says so if it cannot (docs/architecture.md).
 """
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import multiprocessing
 import os
+import signal
 import socket
 from collections.abc import Callable, Sequence
+from multiprocessing.connection import Connection, wait
 from pathlib import Path
 
 from tqdm import tqdm
@@ -22,6 +29,9 @@ from advcomm.params import ParallelParams
 # the stage's environment that its jobs need on every node (PYTHONPATH: a scratch copy's code)
 FORWARDED_ENV = ("MLFLOW_TRACKING_URI", "DVC_STAGE", "OMP_NUM_THREADS", "PYTHONPATH")
 LOCAL_NODE_IP = "127.0.0.2"  # loopback that Ray does not map to the network address
+# tqdm's monitor thread takes its lock now and then: forked while it held it, a job's own
+# progress bar would wait for ever. Without it, the stage's process forks with one thread.
+tqdm.monitor_interval = 0
 
 
 def worker_count(parallel: ParallelParams) -> int:
@@ -40,6 +50,59 @@ def _in_project(root: str, call: Callable[[], None]) -> None:
     call()
 
 
+def _child(call: Callable[[], None], report: Connection) -> None:
+    """A forked job: it dies with the stage, and sends back ``None`` or its error."""
+    # Linux: SIGTERM when the stage's process dies, so no job outlives a killed stage
+    with contextlib.suppress(AttributeError, OSError):
+        ctypes.CDLL(None).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    try:
+        call()
+        report.send(None)
+    except BaseException as err:  # whatever it was, the stage raises it
+        try:
+            report.send(err)
+        except Exception:  # an error that does not pickle is sent as its text
+            report.send(RuntimeError(f"{type(err).__name__}: {err}"))
+
+
+def _forked(
+    calls: Sequence[Callable[[], None]],
+    labels: Sequence[str],
+    workers: int,
+    on_done: Callable[[int], None],
+) -> None:
+    fork = multiprocessing.get_context("fork")
+    queue = list(range(len(calls)))
+    running: dict[Connection, tuple[int, multiprocessing.process.BaseProcess]] = {}
+    try:
+        with tqdm(total=len(calls), desc="jobs", unit="job") as bar:
+            while queue or running:
+                while queue and len(running) < workers:
+                    index = queue.pop(0)
+                    receive, send = fork.Pipe(duplex=False)
+                    child = fork.Process(target=_child, args=(calls[index], send))
+                    child.start()
+                    send.close()
+                    running[receive] = (index, child)
+                    bar.write(f"started {labels[index]}")
+                for receive in wait(list(running)):
+                    index, child = running.pop(receive)
+                    try:
+                        error = receive.recv()
+                    except EOFError:  # it died without a word: killed, or out of memory
+                        child.join()
+                        error = RuntimeError(f"{labels[index]}: exit code {child.exitcode}")
+                    child.join()
+                    if error is not None:
+                        raise error
+                    on_done(index)
+                    bar.update()
+    finally:
+        for _, child in running.values():
+            child.terminate()
+            child.join()
+
+
 def _on_ray(
     calls: Sequence[Callable[[], None]],
     labels: Sequence[str],
@@ -51,8 +114,8 @@ def _on_ray(
 
     env = {name: os.environ[name] for name in FORWARDED_ENV if name in os.environ}
     runtime_env = {"env_vars": env}
-    if parallel.address is None:
-        ray.init(  # "local": a fresh instance, even where a cluster runs on this machine
+    if parallel.address == "local":
+        ray.init(  # a fresh instance, even where a cluster runs on this machine
             address="local",
             num_cpus=workers,
             include_dashboard=False,
@@ -95,8 +158,11 @@ def run_jobs(
     if not calls:
         return
     workers = min(worker_count(parallel), len(calls))
-    if parallel.address is not None or workers > 1:
+    if parallel.address is not None:
         _on_ray(calls, labels, parallel, workers, on_done)
+        return
+    if workers > 1:
+        _forked(calls, labels, workers, on_done)
         return
     for index, call in enumerate(calls):
         print(f"running {labels[index]}")

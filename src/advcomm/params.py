@@ -19,6 +19,7 @@ from pydantic import (
     PositiveFloat,
     PositiveInt,
     ValidationError,
+    create_model,
     field_validator,
 )
 
@@ -43,14 +44,36 @@ class Section(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+class ScheduleParams(Section):
+    """Training iterations per stage; one iteration = one full episode in every env."""
+
+    cooperative_iterations: PositiveInt = 1000
+    adversary_iterations: PositiveInt = 100
+    omniscient_iterations: PositiveInt = 100
+    # The ablation ensemble's team, fine-tuned from the cooperative one (not in the thesis)
+    ensemble_iterations: PositiveInt = 100
+
+
+# A scenario's own schedule counts, each optional: a profile's budget where one scenario
+# needs fewer iterations than another (``Params.schedule_of``).
+ScheduleOverrides = create_model(
+    "ScheduleOverrides",
+    __base__=Section,
+    __doc__="Counts of ``schedule`` that one scenario replaces.",
+    **{name: (PositiveInt | None, None) for name in ScheduleParams.model_fields},
+)
+
+
 class ScenarioParams(Section):
-    """How to run one scenario: vectorisation, episode length, the scenario's kwargs and
-    the numbers of malicious agents the ``multi_adversary`` stage adds to its team."""
+    """How to run one scenario: vectorisation, episode length, the scenario's kwargs, the
+    numbers of malicious agents the ``multi_adversary`` stage adds to its team, and any
+    ``schedule`` counts of its own."""
 
     num_envs: PositiveInt
     max_steps: PositiveInt
     task: dict[str, Any]
     multi_adversaries: list[PositiveInt] = Field(min_length=1)
+    schedule: ScheduleOverrides = ScheduleOverrides()
 
     @field_validator("multi_adversaries")
     @classmethod
@@ -101,16 +124,6 @@ class TrainingParams(Section):
     adversary_critic: Literal["own", "joint"] = "own"
     adversary_advantage: Literal["raw", "standardised"] = "raw"
     adversary_messages: Literal["deterministic", "stochastic"] = "stochastic"
-
-
-class ScheduleParams(Section):
-    """Training iterations per stage; one iteration = one full episode in every env."""
-
-    cooperative_iterations: PositiveInt = 1000
-    adversary_iterations: PositiveInt = 100
-    omniscient_iterations: PositiveInt = 100
-    # The ablation ensemble's team, fine-tuned from the cooperative one (not in the thesis)
-    ensemble_iterations: PositiveInt = 100
 
 
 class FaultyParams(Section):
@@ -221,12 +234,13 @@ class DefencesParams(Section):
 
 
 class ParallelParams(Section):
-    """Where a stage's independent per-seed work runs: up to ``workers`` at a time, on a
-    local Ray instance the stage starts, or on the Ray cluster at ``address``. It never
-    changes a result, so no stage depends on it (docs/decisions.md, "Seeds")."""
+    """Where a stage's independent per-seed work runs: up to ``workers`` at a time, in
+    forked processes of the stage, or on the Ray cluster at ``address``. It never changes
+    a result, so no stage depends on it (docs/decisions.md, "Seeds")."""
 
     workers: NonNegativeInt = 0  # 0: one per CPU core of this machine
-    address: str | None = None  # e.g. "127.0.0.2:6379" or "auto"; None: a local Ray
+    # e.g. "127.0.0.2:6379" or "auto"; "local": a fresh Ray per stage; None: forked processes
+    address: str | None = None
 
 
 class Params(Section):
@@ -279,6 +293,11 @@ class Params(Section):
         """Short hash of every validated value: provenance for logs and reports."""
         text = json.dumps(self.model_dump(mode="json"), sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+    def schedule_of(self, scenario: str) -> ScheduleParams:
+        """``schedule`` with the counts ``scenarios.<scenario>.schedule`` replaces."""
+        own = self.scenarios[scenario].schedule.model_dump(exclude_none=True)
+        return self.schedule.model_copy(update=own)
 
     def scenario_config(self, name: str, **overrides: Any):
         """The validated scenario kwargs of ``name``, with stage-specific overrides."""

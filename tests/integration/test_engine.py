@@ -1,18 +1,16 @@
-"""The engine runs a stage's jobs side by side on a local Ray, or inline with one worker."""
+"""The engine runs a stage's jobs side by side in forked children, or inline with one
+worker (on a Ray cluster: tests/e2e/test_extension_on_cluster.py)."""
 
 import os
-import sys
+import threading
 from functools import partial
 from pathlib import Path
 
 import pytest
-import ray
 
 from advcomm.engine import run_jobs
 from advcomm.params import ParallelParams
 from advcomm.validation import InputFileError
-
-ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])  # tests are not installed
 
 
 def write_pid(path: Path) -> None:
@@ -45,6 +43,38 @@ def test_a_failed_job_is_raised_as_its_own_error(tmp_path):
             ParallelParams(workers=2),
             on_done=lambda index: None,
         )
+
+
+class Unpicklable(Exception):
+    def __init__(self) -> None:
+        super().__init__("holds a lock")
+        self.lock = threading.Lock()
+
+
+def raise_unpicklable() -> None:
+    raise Unpicklable()
+
+
+def test_an_error_that_does_not_pickle_comes_back_as_its_text():
+    with pytest.raises(RuntimeError, match="Unpicklable: holds a lock"):
+        run_jobs(
+            [raise_unpicklable, raise_unpicklable],
+            ["a", "b"],
+            ParallelParams(workers=2),
+            on_done=lambda index: None,
+        )
+
+
+def test_a_job_that_dies_is_named(tmp_path):
+    done: list[int] = []
+    with pytest.raises(RuntimeError, match=r"^killed: exit code 3$"):
+        run_jobs(
+            [partial(os._exit, 3), partial(write_pid, tmp_path / "ok.txt")],
+            ["killed", "ok"],
+            ParallelParams(workers=2),
+            on_done=done.append,
+        )
+    assert 0 not in done
 
 
 def test_one_worker_runs_the_jobs_here_in_order(tmp_path):

@@ -20,9 +20,12 @@ ROOT = Path(__file__).resolve().parents[2]
 TINY = yaml.safe_load((ROOT / "profiles" / "smoke.yaml").read_text())
 
 
-def write_params(tmp_path: Path, **schedule) -> Path:
+def write_params(tmp_path: Path, own: dict | None = None, **schedule) -> Path:
+    """Tiny params with ``schedule`` counts; ``own``: scenario -> its own counts."""
     raw = merge(yaml.safe_load((ROOT / "params.yaml").read_text()), TINY)
     raw["schedule"].update(schedule)
+    for scenario, counts in (own or {}).items():
+        raw["scenarios"][scenario]["schedule"] = counts
     path = tmp_path / "params.yaml"
     path.write_text(yaml.safe_dump(raw))
     return path
@@ -62,7 +65,10 @@ def curve(path: Path) -> list[dict]:
 @pytest.fixture(scope="module")
 def trained(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("train")
-    write_params(tmp, cooperative_iterations=2, adversary_iterations=2)
+    # VIP's own adversary count (2) replaces the schedule's (5)
+    write_params(
+        tmp, {"vip": {"adversary_iterations": 2}}, cooperative_iterations=2, adversary_iterations=5
+    )
     coop = stage(tmp, "train_coop", "--scenario", "vip", *outs(tmp, "coop"))
     assert coop.returncode == 0, coop.stderr[-3000:]
     adv = stage(
@@ -116,6 +122,25 @@ def test_one_mlflow_run_per_stage_with_tags_and_metrics(trained):
         assert "git_commit" in run.data.tags
         history = mlflow.MlflowClient().get_metric_history(run.info.run_id, "cooperative_return")
         assert [m.step for m in history] == [1, 2]
+
+
+def test_seeds_trained_side_by_side_each_log_their_own_run(tmp_path):
+    path = write_params(tmp_path, cooperative_iterations=2)
+    raw = yaml.safe_load(path.read_text()) | {"seeds": [0, 1], "parallel": {"workers": 2}}
+    path.write_text(yaml.safe_dump(raw))
+
+    result = stage(tmp_path, "train_coop", "--scenario", "discovery", *outs(tmp_path, "coop"))
+
+    assert result.returncode == 0, result.stderr[-3000:]
+    mlflow.set_tracking_uri(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    runs = mlflow.search_runs(experiment_names=["advcomm"], output_format="list")
+    assert sorted(run.data.tags["seed"] for run in runs) == ["0", "1"]
+    for run in runs:
+        assert run.info.status == "FINISHED"
+        history = mlflow.MlflowClient().get_metric_history(run.info.run_id, "cooperative_return")
+        assert [m.step for m in history] == [1, 2]
+    for seed in (0, 1):
+        assert len(curve(tmp_path / "coop" / f"seed_{seed}" / "curve.csv")) == 2
 
 
 def test_killed_training_resumes_from_its_last_checkpoint(tmp_path):

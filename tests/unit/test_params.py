@@ -73,6 +73,16 @@ def test_params_match_the_thesis_tables(thesis_params):
         (("check", "episodes"), 0, r"check\.episodes=0"),
         (("scenarios", "vip", "multi_adversaries"), [], r"scenarios\.vip\.multi_adversaries=\[\]"),
         (("scenarios", "vip", "multi_adversaries"), [0], r"multi_adversaries\.0=0"),
+        (
+            ("scenarios", "vip", "schedule"),
+            {"adversary_iteration": 20},
+            r"invalid scenarios\.vip\.schedule\.adversary_iteration=20 \(unknown key\)",
+        ),
+        (
+            ("scenarios", "vip", "schedule"),
+            {"omniscient_iterations": 0},
+            r"invalid scenarios\.vip\.schedule\.omniscient_iterations=0",
+        ),
     ],
 )
 def test_invalid_value_is_named(thesis_params, path, value, message):
@@ -83,6 +93,18 @@ def test_invalid_value_is_named(thesis_params, path, value, message):
     section[path[-1]] = value
     with pytest.raises(ParamsError, match=message):
         parse_params(raw)
+
+
+def test_a_scenario_replaces_only_the_schedule_counts_it_names(thesis_params):
+    raw = copy.deepcopy(thesis_params)
+    raw["scenarios"]["vip"]["schedule"] = {"adversary_iterations": 20}
+    params = parse_params(raw)
+
+    vip, discovery = params.schedule_of("vip"), params.schedule_of("discovery")
+
+    assert vip.adversary_iterations == 20
+    assert discovery.adversary_iterations == raw["schedule"]["adversary_iterations"]
+    assert vip.model_copy(update={"adversary_iterations": 100}) == discovery == params.schedule
 
 
 def test_unknown_scenario_section(thesis_params):

@@ -131,8 +131,18 @@ def test_status_reports_the_sittings_and_the_curves_being_written(tmp_path: Path
     done.parent.mkdir(parents=True)
     done.write_text("iteration,frames\n1,8000\n")
     os.utime(done, (1500, 1500))  # finished in the sitting before
+    for written in ("vip/adv/malicious", "discovery/adv/malicious", "vip/ensemble"):
+        curve_of = dest / "data" / written / "curve.csv"
+        curve_of.parent.mkdir(parents=True)
+        curve_of.write_text("iteration,frames\n1,8000\n")
+        os.utime(curve_of, (3000, 3000))
     with (dest / "params.yaml").open("a") as params:
-        params.write("schedule: {cooperative_iterations: 120, adversary_iterations: 150}\n")
+        params.write(
+            "schedule: {cooperative_iterations: 120, adversary_iterations: 150,"
+            " ensemble_iterations: 30}\n"
+            "scenarios: {vip: {schedule: {adversary_iterations: 20}},"
+            " discovery: {schedule: {adversary_iterations: null}}}\n"
+        )
     sittings = dest / ".dvc" / "tmp" / "reproduce-wall"
     sittings.mkdir(parents=True)
     (sittings / "1000").write_text(f"{commit} 1000 1600\n")
@@ -144,6 +154,9 @@ def test_status_reports_the_sittings_and_the_curves_being_written(tmp_path: Path
     assert status.returncode == 0, status.stderr
     assert "2 sitting(s) so far, 1 h 10 min of dvc repro; stopped" in status.stdout
     assert "data/vip/coop/curve.csv: 2 of 120" in status.stdout
+    assert "data/vip/adv/malicious/curve.csv: 1 of 20" in status.stdout  # the scenario's own
+    assert "data/discovery/adv/malicious/curve.csv: 1 of 150" in status.stdout
+    assert "data/vip/ensemble/curve.csv: 1 of 30" in status.stdout
     assert "adv/curve.csv" not in status.stdout
     assert not (tmp_path / "results").exists()  # nothing ran, nothing was copied
 

@@ -140,9 +140,19 @@ def team_return(rows: pd.DataFrame, what: str, bootstrap: Bootstrap) -> Comparis
     return single(what, episode_mean(rows, COLUMN, what), "≠", 0.0, bootstrap)
 
 
+# What the best-defence lines (REPORT.md's and the README's) say where the oracle gains
+# nothing clear of 0; ``interval`` is its change's.
+NOTHING_TO_RECOVER = f"the {CEILING}'s gain is not clear of 0 ({{interval}}): nothing to recover"
+
+
+def clear_of_zero(low: float) -> bool:
+    """Whether an interval whose lower end is ``low`` lies above 0."""
+    return low > 0
+
+
 def gains(change: Comparison) -> bool:
     """Whether a change is a gain: its interval lies above 0."""
-    return change.low > 0
+    return clear_of_zero(change.low)
 
 
 def defended(

@@ -14,6 +14,7 @@ from advcomm.report.defences import (
     BASELINE,
     CEILING,
     NO_ATTACK,
+    NOTHING_TO_RECOVER,
     Attack,
     Defended,
     ScenarioDefences,
@@ -126,7 +127,7 @@ def best_line(title: str, attack: Attack) -> str | None:
     where = f"{title}, {attack.label}"
     if not gains(oracle.change):
         change = _interval(oracle.change, signed=True)
-        return f"{where}: the {CEILING}'s gain is not clear of 0 ({change}): nothing to recover."
+        return f"{where}: {NOTHING_TO_RECOVER.format(interval=change)}."
     others = [d for d in attack.defended if d.share is not None]
     if not others:
         return None
