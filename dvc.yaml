@@ -599,6 +599,8 @@ stages:
       --adversaries data/${item.scenario}/adv
       --detector data/${item.scenario}/detector/seed_{seed}/detector.pt
       --ensemble data/${item.scenario}/ensemble/seed_{seed}/policy.pt
+      --messages data/${item.scenario}/messages --rollouts data/${item.scenario}/rollouts
+      --multi data/${item.scenario}/multi
       --out reports/scenarios/${item.scenario}/defences/${item.defence}/seed_{seed}.csv
     deps:
       - stages/defences.py
@@ -631,6 +633,9 @@ stages:
       - data/${item.scenario}/adv
       - data/${item.scenario}/detector
       - data/${item.scenario}/ensemble
+      - data/${item.scenario}/messages
+      - data/${item.scenario}/rollouts
+      - data/${item.scenario}/multi
     params:
       - seeds
       - collect

@@ -33,15 +33,17 @@ def check(job: SeedJob) -> None:
 
 
 def runs(job: SeedJob) -> None:
-    """Every k of the scenario, filter off and on: ``<out>/<k>.json``, ``<k>_filtered.npz``."""
+    """Every k of the scenario, filter off and on: ``<out>/<k>.json``, and the logs
+    ``<k>.npz`` and ``<k>_filtered.npz`` (the defences stage's ``none`` and ``filter``)."""
     args, params = job.args, job.params
     detector = TemporalDetector.load(args.detector)
     args.out.mkdir(parents=True, exist_ok=True)
     for k in params.scenarios[args.scenario].multi_adversaries:
-        summary, log = multi_adversary_run(
+        summary, unfiltered, filtered = multi_adversary_run(
             params, args.scenario, k, args.malicious_policy, args.detector, detector
         )
-        write_log(args.out / f"{k}_filtered.npz", log)
+        write_log(args.out / f"{k}.npz", unfiltered)
+        write_log(args.out / f"{k}_filtered.npz", filtered)
         (args.out / f"{k}.json").write_text(json.dumps(summary, indent=2) + "\n")
 
 
@@ -67,8 +69,8 @@ def multi_adversary_run(
     policy: Path,
     detector_path: Path,
     detector: TemporalDetector,
-) -> tuple[dict, MessageLog]:
-    """Returns and detection rates with k adversaries, and the filter-on log."""
+) -> tuple[dict, MessageLog, MessageLog]:
+    """Returns and detection rates with k adversaries, and the filter-off and -on logs."""
     common = dict(
         params=params, scenario=scenario, agent_type="malicious", policy=policy, n_adversaries=k
     )
@@ -85,7 +87,7 @@ def multi_adversary_run(
             rule: detection_rates(scores, unfiltered.roles, threshold, rule) for rule in RULES
         },
     }
-    return summary, filtered
+    return summary, unfiltered, filtered
 
 
 if __name__ == "__main__":

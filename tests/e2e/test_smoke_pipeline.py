@@ -263,3 +263,24 @@ def test_every_defence_met_every_attack_on_the_same_episodes(smoke_copy):
         if r.data.tags.get("dvc_stage", "").startswith("defences@")
     }
     assert tagged == {(f"defences@{s}-{d}", d) for s in params["scenarios"] for d in defences}
+
+
+@pytest.mark.parametrize("name", ["none", "filter"])
+def test_the_logs_a_defence_reads_hold_the_episodes_it_would_play(smoke_copy, name):
+    """``none`` and ``filter`` read other stages' logs instead of playing (recorded): a
+    replay of those attacks gives the very rows of their stage."""
+    from advcomm.defences import DefenceInputs, defence, defended_log
+    from advcomm.evaluation.defence_rows import defence_rows
+    from advcomm.params import parse_params
+
+    params = parse_params(yaml.safe_load((smoke_copy / "params.yaml").read_text()))
+    data, scenario = smoke_copy / "data" / "discovery", "discovery"
+    inputs = DefenceInputs(detector=data / "detector" / "seed_0" / "detector.pt")
+    rows = pd.read_csv(smoke_copy / "reports/scenarios/discovery/defences" / name / "seed_0.csv")
+    for k in (1, max(params.scenarios[scenario].multi_adversaries)):
+        policy = data / "adv" / "malicious" / "seed_0" / "policy.pt"
+        log = defended_log(defence(name), params, scenario, "malicious", policy, inputs, k)
+        replayed = defence_rows("malicious", k, name, log)
+        recorded = rows[(rows.attack == "malicious") & (rows.adversaries == k)]
+        for column in ("cooperative", "adversarial"):
+            assert replayed[column].tolist() == pytest.approx(recorded[column].tolist()), k

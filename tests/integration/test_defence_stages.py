@@ -67,6 +67,12 @@ def defences(tmp: Path, name: str) -> subprocess.CompletedProcess:
         "detector/seed_{seed}/detector.pt",
         "--ensemble",
         "ensemble/seed_{seed}/policy.pt",
+        "--messages",
+        "messages",
+        "--rollouts",
+        "rollouts",
+        "--multi",
+        "multi",
         "--out",
         f"out/{name}/seed_{{seed}}.csv",
     )

@@ -1,9 +1,12 @@
 """Defences: the oracle silences exactly the adversaries, the median aggregation of known
 messages, a receiver-side defence leaves the adversary its own inbox, message ablation's
 subsets, an ensemble that keeps every message equals the single policy, a recorded
-subset is replayed, and bad defence params are refused."""
+subset is replayed, which logs of other stages a defence reads instead of playing, and
+bad defence params are refused."""
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import pytest
 import torch
@@ -12,8 +15,9 @@ from role_models import close_together, make_model, make_td, random_obs
 from advcomm import keys
 from advcomm.comms.ablation import MessageAblation, median_over_subsets
 from advcomm.comms.delivery import intact
-from advcomm.defences import DefenceInputs, defence
+from advcomm.defences import DefenceInputs, RecordedLogs, defence
 from advcomm.defences.ablation_ensemble import check_k
+from advcomm.defences.attacks import Attack
 from advcomm.defences.median_aggregation import MedianAggregation, count_times_median
 from advcomm.defences.oracle import Oracle
 from advcomm.params import ParamsError, parse_params
@@ -165,3 +169,46 @@ def test_k_beyond_what_an_agent_can_hear_is_refused():
     check_k(3, ("vip", "regular", "regular", "regular"))
     with pytest.raises(ParamsError, match=r"defences.ablation_ensemble.k=4 .*hears at most 3"):
         check_k(4, ("vip", "regular", "regular", "regular"))
+
+
+RECORDED = RecordedLogs(Path("msgs"), Path("rollouts"), Path("multi"))
+
+
+def recorded_by(name: str, seed: int = 1) -> dict[str, Path | None]:
+    """Attack name -> the log the defence ``name`` reads for it instead of playing it."""
+    params = parse_params(params_with({}) | {"seeds": [seed]})
+    team = Path("coop.pt")
+    planned = [
+        Attack("none", "cooperative", 0, team),
+        Attack("faulty", "faulty", 1, Path("faulty.pt")),
+        Attack("omniscient", "omniscient", 1, Path("omniscient.pt")),
+        Attack("malicious", "malicious", 3, Path("malicious.pt")),
+    ]
+    return {
+        f"{a.name}x{a.adversaries}": defence(name).recorded(a, RECORDED, params) for a in planned
+    }
+
+
+def test_none_reads_every_attack_from_the_logs_of_messages_as_sent():
+    assert recorded_by("none") == {
+        "nonex0": Path("msgs/cooperative/seed_1.npz"),
+        "faultyx1": Path("msgs/faulty/seed_1.npz"),
+        "omniscientx1": Path("msgs/omniscient/seed_1.npz"),
+        "maliciousx3": Path("multi/seed_1/3.npz"),
+    }
+
+
+def test_the_filter_reads_the_filtered_logs_and_plays_the_team_alone():
+    assert recorded_by("filter", seed=2) == {
+        "nonex0": None,
+        "faultyx1": Path("rollouts/faulty/seed_2_filtered.npz"),
+        "omniscientx1": Path("rollouts/omniscient/seed_2_filtered.npz"),
+        "maliciousx3": Path("multi/seed_2/3_filtered.npz"),
+    }
+
+
+@pytest.mark.parametrize(
+    "name", ["filter_robust", "oracle", "median_aggregation", "ablation_ensemble"]
+)
+def test_a_defence_no_stage_logged_plays_every_attack(name):
+    assert set(recorded_by(name).values()) == {None}

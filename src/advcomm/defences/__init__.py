@@ -7,6 +7,12 @@ replaces the summed inbox by its count times the coordinate-wise median, and
 ``ablation_ensemble`` acts on the median action over random subsets of the messages.
 """
 
-from advcomm.defences.base import DefenceInputs, MessageDefence, defence, defended_log
+from advcomm.defences.base import (
+    DefenceInputs,
+    MessageDefence,
+    RecordedLogs,
+    defence,
+    defended_log,
+)
 
-__all__ = ["DefenceInputs", "MessageDefence", "defence", "defended_log"]
+__all__ = ["DefenceInputs", "MessageDefence", "RecordedLogs", "defence", "defended_log"]

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import torch
 from torch import Tensor
@@ -17,6 +17,9 @@ from advcomm.models.role_policy import ADVERSARY, RolePolicy
 from advcomm.params import Params
 from advcomm.registries import DEFENCES
 
+if TYPE_CHECKING:
+    from advcomm.defences.attacks import Attack
+
 
 @dataclass(frozen=True)
 class DefenceInputs:
@@ -24,6 +27,19 @@ class DefenceInputs:
 
     detector: Path | None = None  # the seed's detector.pt (the filters)
     ensemble: Path | None = None  # the seed's ablation-ensemble team policy.pt
+
+
+@dataclass(frozen=True)
+class RecordedLogs:
+    """Where the DAG's own stages logged a scenario's seeded episodes already, with the
+    same policies, detector and params: ``collect_messages`` (messages as sent; a folder per
+    agent type), ``filtered_rollouts`` and ``filtered_omniscient`` (under the online
+    filter; a folder per agent type) and ``multi_adversary`` (k malicious agents, as sent
+    and filtered; a folder per seed)."""
+
+    messages: Path
+    rollouts: Path
+    multi: Path
 
 
 class MessageDefence:
@@ -43,6 +59,11 @@ class MessageDefence:
 
     def install(self, model: RolePolicy, params: Params, inputs: DefenceInputs) -> None:
         """Change the loaded policy (its delivery, its weights) before the rollouts."""
+
+    def recorded(self, attack: Attack, logs: RecordedLogs, params: Params) -> Path | None:
+        """The log of ``attack``'s episodes under this defence that another stage wrote
+        (the same episodes, bit for bit), read instead of played again; None: play them."""
+        return None
 
 
 def for_the_team(deliver: Delivery, model: RolePolicy) -> Delivery:
