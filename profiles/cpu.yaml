@@ -1,8 +1,8 @@
 # CPU reproduction profile: the whole DAG for params.yaml's three seeds, all three at a time,
-# on a 2-core CPU (`make reproduce-cpu`). The run of 3c9b9fa took 204 min 48 s (decisions,
-# "The CPU run with the defences"); VIP's own schedule, forked jobs and the defences reading
-# logs already played are expected to take about an hour off it (decisions: "VIP's own
-# schedule", "Seeds", "Defences"), under the 180-min sitting.
+# on a 2-core CPU (`make reproduce-cpu`): 92 min 35 s in one sitting for the run of 79f39e5
+# (docs/results/cpu/RUN.md), against 204 min 48 s for 3c9b9fa before VIP's own schedule,
+# forked jobs and the defences reading logs already played (decisions: "VIP's own
+# schedule", "Seeds", "Defences").
 # The thesis's scenarios, rules, learning rate and discount; what the thesis leaves to the
 # compute budget is cut: fewer environments, shorter VIP episodes (250 steps, two waves of
 # projectiles), smaller networks, fewer iterations and PPO epochs, and a 10-epoch detector;
