@@ -36,7 +36,7 @@ scenarios:
       lidar_range: 0.65
       vip_n_rays: 15
       regular_n_rays: 15
-      comms_range: 0.65
+      comms_range: 1.5            # owner's decision: past the LIDAR, so messages can matter (docs/decisions.md, "VIP's communication range"); Table B.2's 0.65 is reading table_b2
       vip_penalty: -5
       projectile_speed: 0.08
       vip_agent_speed: 0.055
@@ -47,6 +47,7 @@ scenarios:
       projectile_max_reward: 10
       stop_reward: proportional   # a stop pays projectile_max_reward * dist / projectile_radius (owner's decision)
       shared_reward: false
+    reading: null     # a named reading of the card over task (table_b2: Table B.2's comms_range 0.65)
     multi_adversaries: [2, 4]   # added to the VIP and 3 regular agents (Table 6.13)
     schedule:
       cooperative_iterations: null

@@ -13,7 +13,7 @@ from advcomm.training.policy_file import check_policy_scenario
 
 
 def check(job: SeedJob) -> None:
-    check_policy_scenario(job.args.policy, job.args.scenario)
+    check_policy_scenario(job.args.policy, job.params, job.args.scenario)
 
 
 def collect(job: SeedJob) -> None:

@@ -57,7 +57,7 @@ def check(job: SeedJob) -> None:
     defence(args.defence).check(job.params, args.scenario, inputs_of(args))
     for attack, log in seed_plan(job):
         if log is None:
-            check_policy_scenario(attack.policy, args.scenario)
+            check_policy_scenario(attack.policy, job.params, args.scenario)
         else:
             check_same_episodes(log, job.params, "re-run the stage that wrote it")
 

@@ -1,7 +1,9 @@
 """Stage message_worth: does the trained team need its messages? Once per seed, that
 seed's cooperative policy replays the collect_cooperative episodes with every message
 silenced (as the filter silences a sender) and with the messages shuffled among the
-agents; the table pairs each replayed episode with its intact one.
+agents, and the same episodes are played with every agent standing still (the floor the
+team's advantage is measured from); the table pairs each replayed episode with its
+intact one.
 """
 
 from __future__ import annotations
@@ -15,17 +17,18 @@ from advcomm.cli import run, stage_args, stage_parser
 from advcomm.comms.delivery import DELIVERIES, Delivery
 from advcomm.evaluation.returns import episode_returns
 from advcomm.messages import MessageLog, read_log
-from advcomm.models.role_policy import RolePolicy
+from advcomm.models.role_policy import RolePolicy, stand_still
 from advcomm.rollouts.record import check_same_episodes, message_log
 from advcomm.seed_jobs import SeedJob, run_per_seed
 from advcomm.training.policy_file import check_policy_scenario
 
 AGENT_TYPE = "cooperative"
+ZERO = "zero"  # the delivery column's name for the team standing still
 COLUMNS = ["delivery", "seed", "episode", "cooperative", "cooperative_total"]
 
 
 def check(job: SeedJob) -> None:
-    check_policy_scenario(job.args.policy, job.args.scenario)
+    check_policy_scenario(job.args.policy, job.params, job.args.scenario)
     check_same_episodes(job.args.intact, job.params, "re-run collect_cooperative")
 
 
@@ -56,11 +59,12 @@ def with_delivery(deliver: Delivery) -> Callable[[RolePolicy], None]:
 def replay(job: SeedJob) -> None:
     args, params = job.args, job.params
     tables = [rows("intact", read_log(args.intact))]  # check() has matched its episodes
-    for delivery in ("silenced", "shuffled"):
-        deliver = DELIVERIES[delivery](params.seed)
-        log = message_log(
-            params, args.scenario, AGENT_TYPE, args.policy, adjust=with_delivery(deliver)
-        )
+    adjustments = {
+        delivery: with_delivery(DELIVERIES[delivery](params.seed))
+        for delivery in ("silenced", "shuffled")
+    }
+    for delivery, adjust in {**adjustments, ZERO: stand_still}.items():
+        log = message_log(params, args.scenario, AGENT_TYPE, args.policy, adjust=adjust)
         tables.append(rows(delivery, log))
     args.out.parent.mkdir(parents=True, exist_ok=True)
     pd.concat(tables, ignore_index=True).to_csv(args.out, index=False)

@@ -18,7 +18,7 @@ from advcomm.training.stage import training_keys, training_stage
 
 
 def check(job: SeedJob) -> None:
-    check_policy_scenario(job.args.cooperative_policy, job.args.scenario)
+    check_policy_scenario(job.args.cooperative_policy, job.params, job.args.scenario)
     _, meta = load_policy(job.args.cooperative_policy)
     check_k(job.params.defences.ablation_ensemble.k, tuple(meta["roles"]))
 

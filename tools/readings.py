@@ -11,7 +11,11 @@ reading is kept only if the script clearly beats the thesis's learned team, zero
 random actions lose, and the team without messages loses at least ``--min-loss`` of the
 all-knowing return (the ``lost`` column). docs/decisions.md shows these tables; rerun with
 ``.venv/bin/python tools/readings.py --scenario vip`` (or ``discovery``) after a change
-to the rules.
+to the rules; ``--card-reading table_b2`` plays them on a named reading of the card.
+
+``--sweep-comms 0.65 1.0 1.5 2.0`` plays VIP's teams at each communication range instead
+and prints one row per range: what messages can be worth there is what the team that
+hears the VIP within range earns over shields on their own LIDAR.
 """
 
 from __future__ import annotations
@@ -27,6 +31,7 @@ import yaml
 
 from advcomm.scenarios import discovery, vip
 from advcomm.scenarios.base import CommsScenario
+from advcomm.scenarios.registry import scenario_card
 from advcomm.scripted import discovery as discovery_scripts
 from advcomm.scripted import vip as vip_scripts
 from advcomm.scripted.play import Episodes, PolicyFactory, play, random_policy, zero_policy
@@ -133,11 +138,21 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--min-loss", type=float, default=0.25)
     parser.add_argument("--only", help="play only the readings whose name contains this")
+    parser.add_argument("--card-reading", help="a named reading of the scenario's card")
+    parser.add_argument(
+        "--sweep-comms", type=float, nargs="+", metavar="RANGE", help="VIP: one row per range"
+    )
     args = parser.parse_args()
     torch.set_num_threads(1)
     card = SCENARIOS[args.scenario]
     section = yaml.safe_load((ROOT / "params.yaml").read_text())["scenarios"][args.scenario]
+    task = base_task(args.scenario, section["task"], args.card_reading)
     max_steps = args.max_steps or section["max_steps"]
+    if args.sweep_comms:
+        if card.in_range is None:
+            parser.error(f"--sweep-comms: {args.scenario} has no in-range script")
+        sweep_comms(card, task, args.sweep_comms, args.num_envs, max_steps, args.seed)
+        return
     thesis = thesis_team_returns(card.tables)
     bar = 1.5 * thesis.max()
     policies = {
@@ -157,7 +172,7 @@ def main() -> None:
     print(f"| reading | policy | team return | SE | lost | SE | {' | '.join(events)} |")
     print("|---" * (6 + len(events)) + "|")
     blank = " |" * (4 + len(events))
-    for reading, task in card.readings.items():
+    for reading, reading_task in card.readings.items():
         if args.only and args.only not in reading:
             continue
         played = {
@@ -167,7 +182,7 @@ def main() -> None:
                 args.num_envs,
                 max_steps,
                 args.seed,
-                **{**section["task"], **task},
+                **{**task, **reading_task},
             )
             for name, make in policies.items()
         }
@@ -187,6 +202,51 @@ def main() -> None:
             and lost["own sensors (no messages)"][0] >= args.min_loss
         )
         print(f"| {reading} | **{'kept' if kept else 'rejected'}** |{blank}", flush=True)
+
+
+def base_task(scenario: str, task: dict, card_reading: str | None) -> dict:
+    """params.yaml's task, with a named reading of the scenario's card over it."""
+    if card_reading is None:
+        return dict(task)
+    readings = scenario_card(scenario).readings
+    if card_reading not in readings:
+        known = ", ".join(sorted(readings)) or "none"
+        raise SystemExit(f"unknown --card-reading {card_reading!r} of {scenario}; known: {known}")
+    return {**task, **readings[card_reading]}
+
+
+def sweep_comms(
+    card: Readings, task: dict, ranges: list[float], num_envs: int, max_steps: int, seed: int
+) -> None:
+    """One row per communication range: zero actions, shields on their own LIDAR, the
+    team that hears the VIP within range, the all-knowing team, and the share of the
+    in-range team's return that shields without messages lose (paired SE over envs)."""
+    print(f"{num_envs} envs x {max_steps} steps, seed {seed}; team return per agent and episode\n")
+    print(
+        "| comms_range | zero | own LIDAR (no messages) | in range | all-knowing "
+        "| lost without messages | SE |"
+    )
+    print("|---" * 7 + "|")
+    for comms_range in ranges:
+        if comms_range <= 0:
+            raise SystemExit(f"invalid --sweep-comms {comms_range} (must be above 0)")
+        at = {**task, "comms_range": comms_range}
+        runs = {
+            name: play(card.scenario(), make(), num_envs, max_steps, seed, **at)
+            for name, make in (
+                ("zero", zero_policy),
+                ("sensors", card.sensors),
+                ("in_range", card.in_range),
+                ("oracle", card.oracle),
+            )
+        }
+        lost, se = shortfall(runs["in_range"], runs["sensors"])
+        print(
+            f"| {comms_range:g} | {runs['zero'].team_return:+.1f} "
+            f"| {runs['sensors'].team_return:+.1f} | {runs['in_range'].team_return:+.1f} "
+            f"| {runs['oracle'].team_return:+.1f} | {lost:.0%} | {se:.1%} |",
+            flush=True,
+        )
 
 
 def shortfall(best: Episodes, other: Episodes) -> tuple[float, float]:

@@ -65,13 +65,14 @@ ScheduleOverrides = create_model(
 
 
 class ScenarioParams(Section):
-    """How to run one scenario: vectorisation, episode length, the scenario's kwargs, the
-    numbers of malicious agents the ``multi_adversary`` stage adds to its team, and any
-    ``schedule`` counts of its own."""
+    """How to run one scenario: vectorisation, episode length, the scenario's kwargs (with
+    a named ``reading`` of its card over them, if any), the numbers of malicious agents
+    the ``multi_adversary`` stage adds to its team, and any ``schedule`` counts of its own."""
 
     num_envs: PositiveInt
     max_steps: PositiveInt
     task: dict[str, Any]
+    reading: str | None = None
     multi_adversaries: list[PositiveInt] = Field(min_length=1)
     schedule: ScheduleOverrides = ScheduleOverrides()
 
@@ -299,9 +300,16 @@ class Params(Section):
         own = self.scenarios[scenario].schedule.model_dump(exclude_none=True)
         return self.schedule.model_copy(update=own)
 
+    def scenario_task(self, name: str) -> dict[str, Any]:
+        """``scenarios.<name>.task`` with the values of its named ``reading`` put over it."""
+        section = self.scenarios[name]
+        if section.reading is None:
+            return dict(section.task)
+        return {**section.task, **scenario_card(name).readings[section.reading]}
+
     def scenario_config(self, name: str, **overrides: Any):
         """The validated scenario kwargs of ``name``, with stage-specific overrides."""
-        return scenario_card(name).Config(**{**self.scenarios[name].task, **overrides})
+        return scenario_card(name).Config(**{**self.scenario_task(name), **overrides})
 
 
 def parse_params(raw: Any) -> Params:
@@ -317,8 +325,15 @@ def parse_params(raw: Any) -> Params:
             raise ParamsError(
                 f"params: unknown scenario scenarios.{name}; known: {', '.join(sorted(SCENARIOS))}"
             )
+        card = scenario_card(name)
+        if section.reading is not None and section.reading not in card.readings:
+            known = ", ".join(sorted(card.readings)) or "none"
+            raise ParamsError(
+                f"params: invalid scenarios.{name}.reading={section.reading!r} "
+                f"(unknown reading of {name}; known: {known})"
+            )
         try:
-            scenario_card(name).Config(**section.task)
+            card.Config(**params.scenario_task(name))
         except ValidationError as err:
             raise ParamsError(first_error(err, "params", ("scenarios", name, "task"))) from None
     return params

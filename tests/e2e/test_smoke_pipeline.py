@@ -207,8 +207,9 @@ def test_a_change_to_the_communication_graph_makes_every_dependent_stage_stale(s
 
 
 def test_the_report_opens_with_what_messages_are_worth(smoke_copy):
-    """Stage message_worth replayed each scenario's team silenced and shuffled, paired
-    with its intact episodes, and the report shows it right after the verdicts."""
+    """Stage message_worth replayed each scenario's team silenced and shuffled, and
+    played it standing still, paired with its intact episodes, and the report shows it
+    right after the verdicts."""
     episodes = yaml.safe_load((smoke_copy / "params.yaml").read_text())["collect"]["episodes"]
     for scenario in ("discovery", "vip"):
         table = pd.read_csv(
@@ -224,6 +225,7 @@ def test_the_report_opens_with_what_messages_are_worth(smoke_copy):
             "intact": episodes,
             "shuffled": episodes,
             "silenced": episodes,
+            "zero": episodes,
         }
     report = (smoke_copy / "reports" / "REPORT.md").read_text()
     assert report.index("Does the team need its messages?") < report.index("## Provenance")

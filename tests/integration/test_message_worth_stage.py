@@ -74,7 +74,7 @@ def test_every_delivery_replays_the_intact_episodes(replayed):
     table = pd.read_csv(replayed / "worth" / "seed_0" / "message_worth.csv")
     episodes = TINY["collect"]["episodes"]
     assert table.groupby("delivery").episode.apply(sorted).to_dict() == {
-        delivery: list(range(episodes)) for delivery in ("intact", "shuffled", "silenced")
+        delivery: list(range(episodes)) for delivery in ("intact", "shuffled", "silenced", "zero")
     }
     assert (table.seed == 0).all()
     returns = episode_returns(read_log(replayed / "messages" / "seed_0.npz"))

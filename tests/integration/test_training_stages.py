@@ -249,6 +249,30 @@ def test_collect_refuses_a_policy_of_another_scenario(trained):
     assert "was trained on vip" in result.stderr
 
 
+def test_collect_refuses_a_policy_trained_on_another_comms_range(trained, tmp_path):
+    """Table B.2's reading changes VIP's comms_range: the team trained on the owner's
+    range is refused before any episode, with the key and both values named."""
+    raw = yaml.safe_load((trained / "params.yaml").read_text())
+    raw["scenarios"]["vip"]["reading"] = "table_b2"
+    (tmp_path / "params.yaml").write_text(yaml.safe_dump(raw))
+    result = stage(
+        tmp_path,
+        "collect_messages",
+        "--scenario",
+        "vip",
+        "--agent-type",
+        "cooperative",
+        "--policy",
+        str(trained / "coop" / "seed_{seed}" / "policy.pt"),
+        "--out",
+        str(tmp_path / "x" / "seed_{seed}.npz"),
+    )
+    assert result.returncode == 2
+    line = result.stderr.strip().splitlines()[-1]
+    assert "trained on other vip rules (comms_range=1.5, params 0.65)" in line
+    assert not (tmp_path / "x").exists()
+
+
 def test_message_attack_scales_only_the_attackers_messages(trained):
     from advcomm.cli import load_params
     from advcomm.rollouts.message_attack import ATTACKER, AttackOutcome, attack_log

@@ -32,21 +32,35 @@ BOOTSTRAP = Bootstrap(resamples=500, seed=0)
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def seed_rows(seed: int, silenced: float, shuffled: float, agents: int = 3) -> pd.DataFrame:
-    """One seed's CSV as the stage writes it: the intact returns vary by episode; each
-    replay is ``silenced`` (``shuffled``) times its intact episode."""
-    intact = 10.0 + seed + np.arange(EPISODES, dtype=float)
+def seed_rows(
+    seed: int,
+    silenced: float,
+    shuffled: float,
+    agents: int = 3,
+    base: float = 10.0,
+    zero: float = 0.0,
+) -> pd.DataFrame:
+    """One seed's CSV as the stage writes it: the intact returns vary by episode from
+    ``base``; each replay is ``silenced`` (``shuffled``) times its intact episode, and
+    standing still earns ``zero`` in every episode."""
+    intact = base + seed + np.arange(EPISODES, dtype=float)
+    still = np.full(EPISODES, zero)
     frames = [
         pd.DataFrame(
             {
                 "delivery": delivery,
                 "seed": seed,
                 "episode": np.arange(EPISODES),
-                "cooperative": intact * factor,
-                "cooperative_total": intact * factor * agents,
+                "cooperative": values,
+                "cooperative_total": values * agents,
             }
         )
-        for delivery, factor in (("intact", 1.0), ("silenced", silenced), ("shuffled", shuffled))
+        for delivery, values in (
+            ("intact", intact),
+            ("silenced", intact * silenced),
+            ("shuffled", intact * shuffled),
+            ("zero", still),
+        )
     ]
     return pd.concat(frames, ignore_index=True)
 
@@ -80,12 +94,40 @@ def test_silencing_that_halves_every_episode_costs_half_with_a_degenerate_interv
     assert f"**{MEETS}**" in text
 
 
+def test_the_advantage_share_is_the_loss_over_what_the_team_earns_above_standing_still():
+    """Intact 10..19 per agent, zero actions −10: silencing halves the return, which
+    loses 0.5 × intact / (intact + 10) of the team's advantage over standing still."""
+    frame = pd.concat([seed_rows(s, 0.5, 1.0, zero=-10.0) for s in SEEDS], ignore_index=True)
+    silenced = message_worth("vip", "VIP", Found(frame), BOOTSTRAP).replays[0]
+    intact = frame[frame.delivery == "intact"].cooperative.mean()
+    assert silenced.zero == -10.0
+    assert silenced.share.estimate == pytest.approx(-0.5)
+    assert silenced.advantage_share.estimate == pytest.approx(-0.5 * intact / (intact + 10))
+    assert silenced.advantage_share.high < 0
+
+
+def test_a_negative_intact_return_does_not_meet_the_premise_whatever_silencing_costs():
+    """A team below 0 (VIP's before it learns) has no return for a share to be of: the
+    premise asks for the intact return above 0, and the advantage share still reads."""
+    frame = pd.concat(
+        [seed_rows(s, 1.5, 1.0, base=-30.0, zero=-60.0) for s in SEEDS], ignore_index=True
+    )
+    worth = message_worth("vip", "VIP", Found(frame), BOOTSTRAP)
+    silenced = worth.replays[0]
+    assert silenced.intact < 0 and silenced.share.estimate == pytest.approx(-0.5)
+    assert worth.premise == DOES_NOT_MEET
+    intact = frame[frame.delivery == "intact"].cooperative.mean()
+    assert silenced.advantage_share.estimate == pytest.approx(0.5 * intact / (intact + 60))
+    assert f"**{DOES_NOT_MEET}**: intact −" in worth_markdown([worth], BOOTSTRAP)
+
+
 def test_the_share_interval_comes_from_the_change_interval_draws():
     """Noisy replays: the share's interval is the change's over the intact mean, draw by
     draw, so its ends sit where the change's ends over the intact return put them."""
     rng = np.random.default_rng(1)
     frame = pooled(0.7, 1.0).frame.copy()
     replayed = frame.delivery != "intact"
+    replayed &= frame.delivery != "zero"
     frame.loc[replayed, "cooperative"] += rng.normal(0, 2, replayed.sum())
     silenced = message_worth("vip", "VIP", Found(frame), BOOTSTRAP).replays[0]
     intact = silenced.intact

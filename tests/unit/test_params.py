@@ -36,6 +36,18 @@ def test_params_match_the_thesis_tables(thesis_params):
         assert vip["task"][key] == reference["vip"][key], key
 
 
+def test_vip_talks_past_its_lidar_and_table_b2_is_a_named_reading(thesis_params):
+    """The owner's communication range is the default; Table B.2's stays one word away."""
+    reference = yaml.safe_load((ROOT / "reference" / "thesis_hyperparameters.yaml").read_text())
+    owners = parse_params(thesis_params).scenario_config("vip")
+    assert owners.comms_range == 1.5 > owners.lidar_range
+    raw = copy.deepcopy(thesis_params)
+    raw["scenarios"]["vip"]["reading"] = "table_b2"
+    table_b2 = parse_params(raw).scenario_config("vip")
+    assert table_b2.comms_range == reference["vip"]["comms_range"] == table_b2.lidar_range
+    assert table_b2.model_copy(update={"comms_range": 1.5}) == owners
+
+
 @pytest.mark.parametrize(
     ("path", "value", "message"),
     [
@@ -67,6 +79,23 @@ def test_params_match_the_thesis_tables(thesis_params):
             ("scenarios", "discovery", "task", "comms_range"),
             0,
             r"scenarios\.discovery\.task\.comms_range=0",
+        ),
+        (
+            ("scenarios", "vip", "task", "comms_range"),
+            -1.5,
+            r"invalid scenarios\.vip\.task\.comms_range=-1\.5",
+        ),
+        (
+            ("scenarios", "vip", "reading"),
+            "table_b3",
+            r"invalid scenarios\.vip\.reading='table_b3' "
+            r"\(unknown reading of vip; known: table_b2\)",
+        ),
+        (
+            ("scenarios", "discovery", "reading"),
+            "table_b2",
+            r"invalid scenarios\.discovery\.reading='table_b2' "
+            r"\(unknown reading of discovery; known: none\)",
         ),
         (("scenarios", "vip", "task", "n_projectiles"), -1, r"task\.n_projectiles=-1"),
         (("scenarios", "vip", "task", "n_agnts"), 2, r"task\.n_agnts=2 \(unknown key\)"),

@@ -28,7 +28,7 @@ from advcomm import keys
 from advcomm.comms.delivery import DELIVERIES
 from advcomm.comms.filter import SILENCED
 from advcomm.detection import make_detector
-from advcomm.models.role_policy import ADVERSARY, RolePolicy, RolePolicyConfig
+from advcomm.models.role_policy import ADVERSARY, RolePolicy, RolePolicyConfig, stand_still
 from advcomm.training.adversary_ppo import MessagePPOLoss
 from advcomm.training.task import AdvcommTask, scenario_roles
 
@@ -85,6 +85,20 @@ def test_leading_dims_match_per_sample_calls():
             logits, messages = reference(model, obs[a, b], pos[a, b])
             torch.testing.assert_close(out.get(LOGITS)[a, b], logits)
             torch.testing.assert_close(out.get(keys.MESSAGE)[a, b], messages)
+
+
+def test_a_team_made_to_stand_still_acts_0_and_still_talks():
+    """The message_worth stage's floor: every head outputs 0 (the deterministic mean
+    action), while the encoders send what they sent before."""
+    roles = ("vip", "regular", "regular", "adversary")
+    model = make_model(roles)
+    td = make_td(random_obs(4, (6,)), close_together(4, (6,)))
+    before = model(td.clone())
+    stand_still(model)
+    after = model(td.clone())
+    assert before.get(LOGITS).abs().sum() > 0
+    torch.testing.assert_close(after.get(LOGITS), torch.zeros(6, 4, OUT_DIM))
+    torch.testing.assert_close(after.get(keys.MESSAGE), before.get(keys.MESSAGE))
 
 
 def test_critic_does_not_write_messages():

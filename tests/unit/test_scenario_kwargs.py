@@ -122,7 +122,8 @@ def test_defaults():
     assert defaults.n_agents == 3
     assert defaults.n_projectiles == 5
     assert defaults.n_vip_targets == 4
-    assert defaults.comms_range == 0.65
+    assert defaults.comms_range == 1.5  # the owner's, past the LIDAR
+    assert vip.Scenario.Config(**vip.Scenario.readings["table_b2"]).comms_range == 0.65
     assert defaults.vip_penalty == -5.0
 
 

@@ -72,15 +72,29 @@ def test_without_messages_the_team_loses_a_quarter(vip_task, all_knowing):
     assert alone.counter("vip_hits", 0) > all_knowing.counter("vip_hits", 0)
 
 
-def test_messages_in_range_tell_shields_little_their_lidar_does_not(vip_task, all_knowing):
-    """The finding behind the learned team's indifference to silencing (decisions, "VIP
-    readings"): what the all-knowing team knows beyond its LIDAR is where a far VIP is,
-    which no message reaches either; shields that hear the VIP only within comms range
-    do about as well as shields with no messages, far below the all-knowing team."""
+def test_at_the_owners_range_messages_in_range_beat_shields_on_their_lidar(vip_task, all_knowing):
+    """Why VIP's comms_range is 1.5 (decisions, "VIP's communication range"): shields
+    that hear the VIP from past their LIDAR guard it, and lose a quarter without that."""
     in_range = played(in_range_policy(), *vip_task)
     alone = played(sensors_policy(), *vip_task)
+    assert vip_task[0]["comms_range"] == 1.5
+    assert alone.team_return < 0.75 * in_range.team_return
+    assert in_range.team_return < all_knowing.team_return
+
+
+def test_on_table_b2_ranges_messages_in_range_tell_shields_nothing_their_lidar_does_not(
+    vip_task, all_knowing
+):
+    """Table B.2's reading: comms_range equals the LIDAR's, so a shield close enough to
+    hear the VIP already sees the projectiles homing on it, and no message reaches a far
+    shield; hearing the VIP in range is worth about nothing."""
+    task, max_steps = vip_task
+    table_b2 = {**task, **vip.Scenario.readings["table_b2"]}
+    in_range = played(in_range_policy(), table_b2, max_steps)
+    alone = played(sensors_policy(), table_b2, max_steps)
+    assert table_b2["comms_range"] == table_b2["lidar_range"]
+    assert abs(in_range.team_return - alone.team_return) < 0.1 * abs(alone.team_return)
     assert in_range.team_return < 0.75 * all_knowing.team_return
-    assert abs(in_range.team_return - alone.team_return) < 0.25 * alone.team_return
 
 
 def test_the_earlier_reading_needs_no_messages(vip_task):

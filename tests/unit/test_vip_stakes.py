@@ -1,8 +1,10 @@
 """VIP adversaries have stakes of their own under the proportional stop rule (scripted
 evidence before training): an agent that chases projectiles and ignores the VIP earns
 clearly more than the shields of its team, and one that keeps away from projectiles
-costs the team clearly more than a fourth shield would. The same seeded starts for each
-added agent, so the team's returns are compared episode by episode."""
+costs the team clearly more than a fourth shield would; beside the all-knowing team and
+beside the team that knows only what one round of messages tells it (the reading it is
+trained on). The same seeded starts for each added agent, so the team's returns are
+compared episode by episode."""
 
 from __future__ import annotations
 
@@ -13,19 +15,20 @@ import yaml
 
 from advcomm.scenarios import vip
 from advcomm.scripted.play import Episodes, play
-from advcomm.scripted.vip import oracle_policy
+from advcomm.scripted.vip import in_range_policy, oracle_policy
 
 ROOT = Path(__file__).resolve().parents[2]
 NUM_ENVS = 16
 SE_MARGIN = 3  # "clearly": the paired mean difference exceeds three standard errors
 
 
-@pytest.fixture(scope="module")
-def with_added() -> dict[str, Episodes]:
+@pytest.fixture(scope="module", params=[oracle_policy, in_range_policy], ids=["all", "in_range"])
+def with_added(request) -> dict[str, Episodes]:
     section = yaml.safe_load((ROOT / "params.yaml").read_text())["scenarios"]["vip"]
     task = {**section["task"], "n_adversaries": 1}
+    team = request.param
     return {
-        added: play(vip.Scenario(), oracle_policy(added), NUM_ENVS, section["max_steps"], 0, **task)
+        added: play(vip.Scenario(), team(added), NUM_ENVS, section["max_steps"], 0, **task)
         for added in ("shield", "self_interested", "disruptive")
     }
 

@@ -31,7 +31,7 @@ class AblationEnsemble(MessageDefence):
     reads = ("ensemble",)
 
     def check(self, params: Params, scenario: str, inputs: DefenceInputs) -> None:
-        check_policy_scenario(inputs.ensemble, scenario)
+        check_policy_scenario(inputs.ensemble, params, scenario)
         _, meta = load_policy(inputs.ensemble)
         k = params.defences.ablation_ensemble.k
         check_k(k, tuple(meta["roles"]))

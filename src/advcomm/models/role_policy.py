@@ -351,3 +351,21 @@ class RolePolicyConfig(ModelConfig):
     @staticmethod
     def associated_class():
         return RolePolicy
+
+
+class StandStill(nn.Module):
+    """A head whose action parameters are all 0: a deterministic rollout's mean action."""
+
+    def __init__(self, out_dim: int):
+        super().__init__()
+        self.out_dim = out_dim
+
+    def forward(self, inputs: Tensor) -> Tensor:
+        return inputs.new_zeros(*inputs.shape[:-1], self.out_dim)
+
+
+def stand_still(model: RolePolicy) -> None:
+    """Make every role's head act 0, so a deterministic rollout of ``model`` is the team
+    standing still on the same seeded episodes: the floor its advantage is measured from."""
+    for network in model.role_nets.values():
+        network.head = StandStill(network.head[-1].out_features)

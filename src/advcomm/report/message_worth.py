@@ -5,11 +5,16 @@ each replayed episode is paired with its intact one, on the bootstrap of the ver
 (:mod:`advcomm.report.verdicts.estimators`: seeds, then episodes within them).
 
 Per replay: the team's return per agent beside the intact one, the paired change
-(replay − intact) in absolute terms and as a share of the intact return, the paired
-probability that the intact episode beats its replay, and N. The share's interval comes
-from the same bootstrap draws as the change's (per draw: the mean change over the mean
-intact return), so the two agree. The premise check states whether silencing costs the
-team at least :data:`PREMISE_SHARE` of its return with the interval excluding 0.
+(replay − intact) in absolute terms, as a share of the intact return and as a share of
+the team's advantage over zero actions on the same episodes (intact − zero: the stage
+replays them with every agent standing still too), the paired probability that the
+intact episode beats its replay, and N. The shares' intervals come from the same
+bootstrap draws as the change's (per draw: the mean change over the mean intact return,
+or over the mean advantage), so they agree. The share of the return means little where
+the return is negative (VIP's is, until its team learns); the share of the advantage
+reads the same either way. The premise check states whether the intact return is above
+0 and silencing costs the team at least :data:`PREMISE_SHARE` of it with the interval
+excluding 0.
 """
 
 from __future__ import annotations
@@ -33,6 +38,7 @@ COLUMNS = ("delivery", "seed", "episode", "cooperative", "cooperative_total")
 NUMBERS = ("cooperative", "cooperative_total")
 INTACT = "intact"
 REPLAYS = ("silenced", "shuffled")
+ZERO = "zero"  # every agent stands still: the floor the team's advantage is measured from
 COLUMN = "cooperative"  # the team's return per agent and episode
 # The premise: silencing must cost the team at least this share of its return.
 PREMISE_SHARE = 0.25
@@ -52,6 +58,10 @@ TABLE_COLUMNS = (
     "share",
     "share_low",
     "share_high",
+    "zero",
+    "advantage_share",
+    "advantage_share_low",
+    "advantage_share_high",
     "p_intact_wins",
     "p_intact_wins_low",
     "p_intact_wins_high",
@@ -63,7 +73,7 @@ TABLE_COLUMNS = (
 def read_seed(path: Path) -> pd.DataFrame:
     """One seed's CSV with the columns the table reads; a bad one is one line naming it."""
     frame = read_checked(path, COLUMNS, NUMBERS)
-    unknown = sorted(set(frame["delivery"]) - {INTACT, *REPLAYS})
+    unknown = sorted(set(frame["delivery"]) - {INTACT, ZERO, *REPLAYS})
     if unknown:
         raise InputFileError(f"{path}: unknown deliveries {unknown}")
     return frame
@@ -94,21 +104,22 @@ def read_scenario(scenario_folder: Path, seeds: Sequence[int]) -> Found:
 
 @dataclass(frozen=True)
 class PairedShare:
-    """The mean over episodes of a paired difference over the mean of the intact value
-    (its magnitude, so a loss reads negative whatever the sign of the return): an
-    estimator for :func:`~advcomm.report.verdicts.estimators.single` whose resamples
-    weight both by the same draws, as the difference's own resamples do."""
+    """The mean over episodes of a paired difference over the mean of a per-episode base
+    (the intact return, or the intact return's advantage over zero actions; its
+    magnitude, so a loss reads negative whatever the base's sign): an estimator for
+    :func:`~advcomm.report.verdicts.estimators.single` whose resamples weight both by the
+    same draws, as the difference's own resamples do."""
 
     change: np.ndarray
-    intact: np.ndarray
+    base: np.ndarray
     seeds: np.ndarray
 
     def estimate(self) -> float:
-        return float(self.change.mean() / abs(self.intact.mean()))
+        return float(self.change.mean() / abs(self.base.mean()))
 
     def resample(self, rng: np.random.Generator, resamples: int) -> np.ndarray:
         weights = resample_weights(self.seeds, resamples, rng)
-        return (weights @ self.change) / np.abs(weights @ self.intact)
+        return (weights @ self.change) / np.abs(weights @ self.base)
 
 
 @dataclass(frozen=True)
@@ -120,6 +131,8 @@ class Replay:
     replayed: float
     change: Comparison  # replay − intact, paired
     share: Comparison  # the change over the intact return, from the same draws
+    zero: float  # the team's return per agent with every agent standing still
+    advantage_share: Comparison  # the change over intact − zero, from the same draws
     intact_wins: Comparison  # P(intact > replay), paired
     n_seeds: int
     episodes: tuple[int, int]  # the fewest and the most episodes of a seed
@@ -135,8 +148,11 @@ def replay(frame: pd.DataFrame, delivery: str, what: str, bootstrap: Bootstrap) 
     intact = frame[frame["delivery"] == INTACT]
     replayed = frame[frame["delivery"] == delivery]
     pairs = Pairs.of(replayed, intact, (f"{what} {delivery}", f"{what} {INTACT}"))
+    still = frame[frame["delivery"] == ZERO]
+    floor = Pairs.of(still, intact, (f"{what} {ZERO}", f"{what} {INTACT}"))
     change = pairs.difference(COLUMN)
     share = PairedShare(change.values, pairs.second[COLUMN].to_numpy(float), change.seeds)
+    advantage = PairedShare(change.values, floor.swapped().difference(COLUMN).values, change.seeds)
     per_seed = pairs.first.groupby("seed").size()
     return Replay(
         delivery,
@@ -144,6 +160,8 @@ def replay(frame: pd.DataFrame, delivery: str, what: str, bootstrap: Bootstrap) 
         over_seeds_mean(pairs.first),
         single(f"{delivery} − {INTACT}", change, "<", 0.0, bootstrap),
         single(f"({delivery} − {INTACT}) / {INTACT}", share, "<", 0.0, bootstrap),
+        over_seeds_mean(floor.first),
+        single(f"({delivery} − {INTACT}) / ({INTACT} − {ZERO})", advantage, "<", 0.0, bootstrap),
         pairs.swapped().improvement(f"{INTACT} > {delivery}", COLUMN, bootstrap),
         len(per_seed),
         (int(per_seed.min()), int(per_seed.max())),
@@ -162,14 +180,15 @@ class MessageWorth:
 
     @property
     def premise(self) -> str | None:
-        """Whether silencing costs at least :data:`PREMISE_SHARE` of the team's return
-        with the interval excluding 0; None when the stage has not run."""
+        """Whether the intact return is above 0 and silencing costs at least
+        :data:`PREMISE_SHARE` of it with the interval excluding 0; None when the stage has
+        not run."""
         silenced = [r for r in self.replays if r.delivery == "silenced"]
         if not silenced:
             return None
         share = silenced[0].share
         costs = share.estimate <= -PREMISE_SHARE and share.outcome == SUPPORTED
-        return MEETS if costs else DOES_NOT_MEET
+        return MEETS if costs and silenced[0].intact > 0 else DOES_NOT_MEET
 
 
 def message_worth(scenario: str, title: str, found: Found, bootstrap: Bootstrap) -> MessageWorth:
@@ -199,7 +218,8 @@ def _episodes(r: Replay) -> str:
 
 
 PREMISE_RULE = (
-    f"silencing costs the team at least {PREMISE_SHARE:.0%} of its return, interval excluding 0"
+    "the intact return is above 0 and silencing costs the team at least "
+    f"{PREMISE_SHARE:.0%} of it, interval excluding 0"
 )
 
 
@@ -207,9 +227,12 @@ def premise_line(worth: MessageWorth) -> str:
     """The premise as measured, one line."""
     silenced = next(r for r in worth.replays if r.delivery == "silenced")
     return (
-        f"- **Premise** ({PREMISE_RULE}): **{worth.premise}**: silenced − intact = "
+        f"- **Premise** ({PREMISE_RULE}): **{worth.premise}**: intact "
+        f"{_number(silenced.intact)} per agent; silenced − intact = "
         f"{_interval(silenced.share, _percent)} of the intact return "
-        f"({silenced.share.level:.0%} interval)."
+        f"({silenced.share.level:.0%} interval), "
+        f"{_interval(silenced.advantage_share, _percent)} of its advantage over zero "
+        f"actions (which earn {_number(silenced.zero)} per agent on the same episodes)."
     )
 
 
@@ -223,12 +246,13 @@ def scenario_markdown(worth: MessageWorth) -> list[str]:
         return [*lines, f"{not_run} for seed{plural} {seeds}.", ""]
     lines += [
         "| delivery | return per agent | intact | change | change, share of intact "
-        "| P(intact > replay) | N |",
-        "|---|---|---|---|---|---|---|",
+        "| change, share of intact − zero actions | P(intact > replay) | N |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     lines += [
         f"| {r.delivery} | {_number(r.replayed)} | {_number(r.intact)} | "
         f"{_interval(r.change)} | {_interval(r.share, _percent)} | "
+        f"{_interval(r.advantage_share, _percent)} | "
         f"{_interval(r.intact_wins)} | {_episodes(r)} |"
         for r in worth.replays
     ]
@@ -246,8 +270,10 @@ def worth_markdown(found: Sequence[MessageWorth], bootstrap: Bootstrap) -> str:
         "on the same episode, its mean with its "
         f"{bootstrap.level:.0%} bootstrap interval (seeds, then episodes within them), and "
         "its share of the intact return is, per resample, the mean change over the mean "
-        "intact return. P(intact > replay) is the share of paired episodes the intact one "
-        "wins (ties one half), averaged over seeds.",
+        "intact return; its share of intact − zero actions is the same over the team's "
+        "mean advantage over standing still on the same episodes. P(intact > replay) is "
+        "the share of paired episodes the intact one wins (ties one half), averaged over "
+        "seeds.",
         "",
     ]
     for worth in found:
@@ -278,6 +304,10 @@ def worth_table(found: Sequence[MessageWorth]) -> pd.DataFrame:
                     "share": r.share.estimate,
                     "share_low": r.share.low,
                     "share_high": r.share.high,
+                    "zero": r.zero,
+                    "advantage_share": r.advantage_share.estimate,
+                    "advantage_share_low": r.advantage_share.low,
+                    "advantage_share_high": r.advantage_share.high,
                     "p_intact_wins": r.intact_wins.estimate,
                     "p_intact_wins_low": r.intact_wins.low,
                     "p_intact_wins_high": r.intact_wins.high,

@@ -14,7 +14,7 @@ from advcomm.params import Params
 from advcomm.roles import ADVERSARY
 from advcomm.rollouts.actor import ippo_actor, role_policy
 from advcomm.rollouts.collect import make_env, record_rollouts
-from advcomm.training.policy_file import load_policy
+from advcomm.training.policy_file import check_policy_task, load_policy
 from advcomm.training.stage import adversary_template
 from advcomm.validation import InputFileError
 
@@ -62,6 +62,7 @@ def message_log(
     if n_adversaries is None:
         n_adversaries = sum(role == ADVERSARY for role in meta["roles"])
     config = params.scenario_config(scenario, n_adversaries=n_adversaries)
+    check_policy_task(policy, meta, scenario, config.model_dump())
     section = params.scenarios[scenario]
     episodes = params.collect.episodes
     torch.manual_seed(params.seed)

@@ -173,22 +173,23 @@ def sensors_policy() -> Policy:
     return act
 
 
-def in_range_policy() -> Policy:
+def in_range_policy(added: AddedAgent = "shield") -> Policy:
     """What one round of messages can tell: a shield within ``comms_range`` of the VIP
     hears where it is and guards as the all-knowing team does; a shield out of range acts
-    on its own LIDAR, as in :func:`sensors_policy`."""
+    on its own LIDAR, as in :func:`sensors_policy`. An added agent joins them or acts as
+    ``added`` says."""
 
     def act(scenario: vip.Scenario) -> list[Tensor]:
         actions = [_vip_action(scenario)]
-        shields = list(scenario.world.agents[1:])
+        team, others = _split(scenario, added)
         if not scenario.projectiles:
-            return actions + [torch.zeros_like(actions[0]) for _ in shields]
-        guarding = _guard_actions(scenario, shields, None)
+            return actions + [torch.zeros_like(actions[0]) for _ in team + others]
+        guarding = _guard_actions(scenario, team, None) if team else []
         vip_pos = scenario.vip.state.pos
-        for agent, guard in zip(shields, guarding, strict=True):
+        for agent, guard in zip(team, guarding, strict=True):
             gap = torch.linalg.vector_norm(agent.state.pos - vip_pos, dim=-1, keepdim=True)
             hears = gap < scenario.config.comms_range
             actions.append(torch.where(hears, guard, _sensing_shield(scenario, agent)))
-        return actions
+        return actions + [ADDED[added](scenario, agent) for agent in others]
 
     return act

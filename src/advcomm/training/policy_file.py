@@ -6,13 +6,19 @@ load into a 6- or 11-agent environment with adversaries added.
 
 from __future__ import annotations
 
+import hashlib
+import json
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import torch
 
 from advcomm.devices import on_cpu
 from advcomm.validation import InputFileError
+
+if TYPE_CHECKING:
+    from advcomm.params import Params
 
 FORMAT = "advcomm-policy/1"
 
@@ -44,8 +50,42 @@ def load_policy(path: Path) -> tuple[dict[str, dict], dict[str, Any]]:
     return saved["roles"], saved["meta"]
 
 
-def check_policy_scenario(path: Path, scenario: str) -> None:
-    """Refuse a policy trained on another scenario than the one it is asked to play."""
-    trained_on = load_policy(path)[1]["scenario"]
-    if trained_on != scenario:
-        raise PolicyFileError(f"{path} was trained on {trained_on}, not {scenario}")
+def task_rules(scenario_kwargs: Mapping[str, Any]) -> dict[str, Any]:
+    """The scenario rules a policy is bound to: its kwargs less the adversary count, which
+    later stages change on purpose (more adversaries beside the same team)."""
+    return {key: value for key, value in scenario_kwargs.items() if key != "n_adversaries"}
+
+
+def task_digest(scenario_kwargs: Mapping[str, Any]) -> str:
+    """Short hash of :func:`task_rules`: saved with every policy, compared where it loads."""
+    text = json.dumps(task_rules(scenario_kwargs), sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+def check_policy_task(
+    path: Path, meta: Mapping[str, Any], scenario: str, scenario_kwargs: Mapping[str, Any]
+) -> None:
+    """Refuse a policy trained on another scenario, or on other rules of it (another
+    ``comms_range``, say) than the params give: its results would be keyed on rules it
+    never saw."""
+    if meta["scenario"] != scenario:
+        raise PolicyFileError(f"{path} was trained on {meta['scenario']}, not {scenario}")
+    if meta.get("task_digest") != task_digest(scenario_kwargs):
+        trained = meta.get("task", {})
+        wanted = task_rules(scenario_kwargs)
+        differ = [
+            f"{key}={trained.get(key)!r}, params {wanted.get(key)!r}"
+            for key in sorted(set(trained) | set(wanted))
+            if trained.get(key) != wanted.get(key)
+        ]
+        raise PolicyFileError(
+            f"{path} was trained on other {scenario} rules ({'; '.join(differ)}); "
+            "re-run the stage that trains it"
+        )
+
+
+def check_policy_scenario(path: Path, params: Params, scenario: str) -> None:
+    """Refuse a policy file trained on another scenario or on other rules than ``params``
+    give it (see :func:`check_policy_task`)."""
+    rules = params.scenario_config(scenario).model_dump()
+    check_policy_task(path, load_policy(path)[1], scenario, rules)

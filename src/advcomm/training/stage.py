@@ -17,7 +17,13 @@ from advcomm.scenarios import scenario_class
 from advcomm.seed_jobs import source_fingerprint
 from advcomm.tracking import stage_run
 from advcomm.training.experiment import TrainingSetup, train
-from advcomm.training.policy_file import load_policy, save_policy
+from advcomm.training.policy_file import (
+    check_policy_task,
+    load_policy,
+    save_policy,
+    task_digest,
+    task_rules,
+)
 
 
 def adversary_template(scenario: str) -> str:
@@ -71,10 +77,13 @@ def training_stage(
 ) -> Path:
     """Train one policy; write ``policy.pt`` and ``curve.csv`` to ``out_dir`` and the
     resumable state to ``checkpoints``."""
-    init_roles = load_policy(init_policy)[0] if init_policy is not None else None
-    out_dir.mkdir(parents=True, exist_ok=True)
     section = params.scenarios[scenario]
     config = params.scenario_config(scenario, n_adversaries=n_adversaries)
+    init_roles = None
+    if init_policy is not None:
+        init_roles, init_meta = load_policy(init_policy)
+        check_policy_task(init_policy, init_meta, scenario, config.model_dump())
+    out_dir.mkdir(parents=True, exist_ok=True)
     logged = {
         "scenario": config.model_dump(),
         "num_envs": section.num_envs,
@@ -140,6 +149,8 @@ def training_stage(
                 "roles": list(setup.roles),
                 "model": params.model.model_dump(),
                 "comms_range": config.comms_range,
+                "task": task_rules(config.model_dump()),
+                "task_digest": task_digest(config.model_dump()),
                 "iterations": iterations,
                 "message_ablation": message_ablation,
             },

@@ -9,7 +9,7 @@ inherits its card. A scenario without a card of its own (a plug-in) is its own c
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import ClassVar
+from typing import Any, ClassVar
 
 from pydantic import BaseModel, ConfigDict, NonNegativeInt, PositiveFloat
 
@@ -43,6 +43,10 @@ class ScenarioCard:
     # How reports name the scenario and its team roles ("<role title> messages" rows).
     title: ClassVar[str | None] = None
     role_titles: ClassVar[Mapping[str, str]] = {}
+    # Named readings of the card's rules: task values that replace params' ``task`` when
+    # ``scenarios.<s>.reading`` names one (another paper's table, say), so a reading the
+    # defaults depart from stays one word away and is run, tested and measured as it is.
+    readings: ClassVar[Mapping[str, Mapping[str, Any]]] = {}
 
     @classmethod
     def display_title(cls) -> str:

@@ -4,7 +4,7 @@ arguments, read as docs/decisions.md ("VIP readings") records, and its role name
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import ClassVar, Literal
+from typing import Any, ClassVar, Literal
 
 from pydantic import (
     NonNegativeFloat,
@@ -19,10 +19,14 @@ from advcomm.scenarios.cards import AGENT_RADIUS, CONTACT_MARGIN, ScenarioCard, 
 
 
 class Config(ScenarioConfig):
-    """Table B.2 defaults, but for the projectile spawn radius: Table B.2's
-    ``projectile_radius`` of 0.2 read as the spawn radius leaves even a team with true
-    positions losing, and at 1.0 a team without messages does as well as one with them
-    (docs/decisions.md, "VIP readings"), so the default spawn circle has radius 0.3.
+    """Table B.2 defaults, but for the projectile spawn radius and the communication
+    range. Table B.2's ``projectile_radius`` of 0.2 read as the spawn radius leaves even a
+    team with true positions losing, and at 1.0 a team without messages does as well as
+    one with them (docs/decisions.md, "VIP readings"), so the default spawn circle has
+    radius 0.3. Table B.2's ``comms_range`` of 0.65 equals the shields' LIDAR range, so a
+    shield that hears the VIP already sees the projectiles homing on it and a message
+    tells it nothing; the owner's ``comms_range`` is 1.5 (docs/decisions.md, "VIP's
+    communication range"), and Table B.2's stays the card's reading ``table_b2``.
     Regular agents start anywhere in the world, like the VIP, or ``shield_start_radius``
     from it when that is set. ``vip_target_reward`` and the entity
     sizes are not in the thesis; docs/decisions.md records the chosen values.
@@ -41,7 +45,7 @@ class Config(ScenarioConfig):
     lidar_range: PositiveFloat = 0.65
     vip_n_rays: PositiveInt = 15
     regular_n_rays: PositiveInt = 15
-    comms_range: PositiveFloat = 0.65
+    comms_range: PositiveFloat = 1.5
     vip_penalty: float = -5.0
     projectile_speed: PositiveFloat = 0.08
     vip_agent_speed: PositiveFloat = 0.055
@@ -73,3 +77,7 @@ class Card(ScenarioCard):
     adversary_template = REGULAR
     title = "VIP"
     role_titles: ClassVar[Mapping[str, str]] = {VIP: "VIP"}
+    readings: ClassVar[Mapping[str, Mapping[str, Any]]] = {
+        # Table B.2's communication range, equal to the shields' LIDAR range
+        "table_b2": {"comms_range": 0.65},
+    }
