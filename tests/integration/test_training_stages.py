@@ -232,19 +232,24 @@ def test_collected_log_is_byte_identical_for_the_same_seed(trained):
     )
 
 
-def test_collect_refuses_a_policy_of_another_scenario(trained):
-    result = stage(
-        trained,
+def collect_team(trained: Path, where: Path, scenario: str):
+    """collect_messages with ``where``'s params on the team ``trained`` holds."""
+    return stage(
+        where,
         "collect_messages",
         "--scenario",
-        "discovery",
+        scenario,
         "--agent-type",
         "cooperative",
         "--policy",
         str(trained / "coop" / "seed_{seed}" / "policy.pt"),
         "--out",
-        str(trained / "x" / "seed_{seed}.npz"),
+        str(where / "x" / "seed_{seed}.npz"),
     )
+
+
+def test_collect_refuses_a_policy_of_another_scenario(trained):
+    result = collect_team(trained, trained, "discovery")
     assert result.returncode == 2
     assert "was trained on vip" in result.stderr
 
@@ -255,18 +260,7 @@ def test_collect_refuses_a_policy_trained_on_another_comms_range(trained, tmp_pa
     raw = yaml.safe_load((trained / "params.yaml").read_text())
     raw["scenarios"]["vip"]["reading"] = "table_b2"
     (tmp_path / "params.yaml").write_text(yaml.safe_dump(raw))
-    result = stage(
-        tmp_path,
-        "collect_messages",
-        "--scenario",
-        "vip",
-        "--agent-type",
-        "cooperative",
-        "--policy",
-        str(trained / "coop" / "seed_{seed}" / "policy.pt"),
-        "--out",
-        str(tmp_path / "x" / "seed_{seed}.npz"),
-    )
+    result = collect_team(trained, tmp_path, "vip")
     assert result.returncode == 2
     line = result.stderr.strip().splitlines()[-1]
     assert "trained on other vip rules (comms_range=1.5, params 0.65)" in line
