@@ -31,7 +31,7 @@ def main() -> None:
     seed = params.seeds[0] if args.seed is None else args.seed
     if seed not in params.seeds:
         raise InputError(f"--seed {seed} is not among {args.params}'s seeds {params.seeds}")
-    check_policy_scenario(args.policy, args.scenario)
+    check_policy_scenario(args.policy, params, args.scenario)
     params = params.for_seed(seed)
     print("| gain | team return per agent | SE | attacker's return |")
     print("|---|---|---|---|")
