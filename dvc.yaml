@@ -270,6 +270,7 @@ stages:
         - src/advcomm/devices.py
         - src/advcomm/engine.py
         - src/advcomm/evaluation/__init__.py
+        - src/advcomm/evaluation/events.py
         - src/advcomm/evaluation/returns.py
         - src/advcomm/evaluation/roles.py
         - src/advcomm/keys.py
@@ -280,6 +281,7 @@ stages:
         - src/advcomm/roles.py
         - src/advcomm/rollouts
         - src/advcomm/scenarios
+        - src/advcomm/scripted
         - src/advcomm/seed_jobs.py
         - src/advcomm/seed_layout.py
         - src/advcomm/tracking.py
@@ -292,7 +294,7 @@ stages:
         - collect
         - scenarios.${key}
       outs:
-        - reports/scenarios/${key}/messages:   # seed_<k>/message_worth.csv: paired replays
+        - reports/scenarios/${key}/messages:   # seed_<k>/message_worth.csv: paired replays; events.csv: their counters and the scripted teams
             persist: true
             cache: false
 
@@ -388,6 +390,7 @@ stages:
         - src/advcomm/__init__.py
         - src/advcomm/cli.py
         - src/advcomm/evaluation/__init__.py
+        - src/advcomm/evaluation/events.py
         - src/advcomm/evaluation/roles.py
         - src/advcomm/messages
         - src/advcomm/params.py
@@ -793,6 +796,7 @@ stages:
       - src/advcomm/devices.py
       - src/advcomm/evaluation/__init__.py
       - src/advcomm/evaluation/defence_rows.py
+      - src/advcomm/evaluation/events.py
       - src/advcomm/evaluation/returns.py
       - src/advcomm/evaluation/roles.py
       - src/advcomm/evaluation/tables.py
@@ -801,6 +805,7 @@ stages:
       - src/advcomm/registries.py
       - src/advcomm/report/__init__.py
       - src/advcomm/report/document.py
+      - src/advcomm/report/events.py
       - src/advcomm/report/figures.py
       - src/advcomm/report/csv_input.py
       - src/advcomm/report/defences.py

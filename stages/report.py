@@ -2,7 +2,8 @@
 6.1-6.5 over seeds, the per-hypothesis verdicts (bootstrap intervals over the table stages'
 per-episode CSVs, seeds then episodes),
 whether the team needs its messages (``tables/message_worth.csv``, from the
-message_worth stage's paired replays), whether each adversary learned
+message_worth stage's paired replays), what each return is made of (``tables/events.csv``,
+the stats and message_worth stages' event counters), whether each adversary learned
 (``tables/learning_<scenario>.csv``), what each defence recovers against each attack
 (``tables/defences.csv`` and ``figures/defences_<scenario>.png``, from the defences
 stage's paired episodes; a scenario it has not run for is said so) and the run's
@@ -26,6 +27,7 @@ from advcomm.report.defences import scenarios_defences
 from advcomm.report.defences_figure import figure_name, plot_defences
 from advcomm.report.defences_text import defences_markdown, defences_table
 from advcomm.report.document import agreement_table, report_markdown
+from advcomm.report.events import events_csv, events_markdown, scenarios_events
 from advcomm.report.figures import curve_path, plot_figure
 from advcomm.report.message_worth import scenarios_worth, worth_markdown, worth_table
 from advcomm.report.tables import load_ours, load_reference, per_seed, side_by_side, to_markdown
@@ -241,6 +243,7 @@ def main() -> None:
     learning = adversary_learning(args.scenarios, scenarios, params.agents.types, seeds)
     bootstrap = verdicts.Bootstrap(seed=seeds[0])
     worth = scenarios_worth(args.scenarios, titles, seeds, bootstrap)
+    events = scenarios_events(args.scenarios, titles, seeds)
     defences = scenarios_defences(args.scenarios, titles, seeds, params.defences.run, bootstrap)
 
     markdown = {}
@@ -283,6 +286,7 @@ def main() -> None:
     agreement = agreement_table(found, thesis_verdicts, titles)
     agreement.to_csv(args.out / "tables" / "verdicts.csv", index=False)
     worth_table(worth).to_csv(args.out / "tables" / "message_worth.csv", index=False)
+    events_csv(events).to_csv(args.out / "tables" / "events.csv", index=False)
     defences_table(defences).to_csv(args.out / "tables" / "defences.csv", index=False)
     document = report_markdown(
         markdown,
@@ -293,7 +297,7 @@ def main() -> None:
         provenance,
         times,
         agreement,
-        sections_first=[worth_markdown(worth, bootstrap)],
+        sections_first=[worth_markdown(worth, bootstrap), events_markdown(events)],
         sections_after=[defences_markdown(defences, params.defences, bootstrap)],
     )
     (args.out / "REPORT.md").write_text(document)

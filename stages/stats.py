@@ -2,7 +2,8 @@
 
 Writes per seed (``<tables>/seed_<k>/``) ``statistics.csv`` (one row per team role and per
 agent type; the report cuts the thesis's Tables 6.1/6.2/6.5 and 6.8/6.9 from it) and the
-per-episode values of every row (``episodes.csv``, for the report's bootstrap intervals);
+per-episode values of every row (``episodes.csv``, for the report's bootstrap intervals)
+and each log's event counters per episode and role (``events.csv``);
 then ``team.json`` (the scenario's
 title, team rows and impersonated row), a metrics JSON for DVC, and the coherence decay
 over lags 1..N (CSV and plot, the mean over seeds), which the thesis does not show.
@@ -16,6 +17,8 @@ from pathlib import Path
 import pandas as pd
 
 from advcomm.cli import logged_types, run, stage_args, stage_parser
+from advcomm.evaluation import events
+from advcomm.evaluation.events import event_rows
 from advcomm.messages import read_log
 from advcomm.report.plots import saved_axes
 from advcomm.seed_layout import seed_entry
@@ -47,6 +50,8 @@ def main() -> None:
         folder.mkdir(parents=True, exist_ok=True)
         statistics.to_csv(folder / "statistics.csv", index=False)
         episodes.to_csv(folder / "episodes.csv", index=False)
+        counted = [event_rows(kind, seed, log.roles, log.events) for kind, log in seed_logs.items()]
+        pd.concat(counted, ignore_index=True).to_csv(folder / events.FILE, index=False)
         by_row = statistics.drop(columns=["agent_type", "role"]).set_index("row")
         metrics[f"seed_{seed}"] = by_row.to_dict(orient="index")
         decay = decay_by_row(args.scenario, seed_logs, range(1, s.decay_lags + 1))

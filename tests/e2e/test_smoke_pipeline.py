@@ -231,6 +231,13 @@ def test_the_report_opens_with_what_messages_are_worth(smoke_copy):
     assert report.index("Does the team need its messages?") < report.index("## Provenance")
     worth = pd.read_csv(smoke_copy / "reports" / "tables" / "message_worth.csv")
     assert set(worth.scenario) == {"discovery", "vip"}
+    assert report.index("Does the team need its messages?") < report.index("## What the team does")
+    events = pd.read_csv(smoke_copy / "reports" / "tables" / "events.csv")
+    assert set(events.scenario) == {"discovery", "vip"}
+    vip = events[events.scenario == "vip"]
+    assert {"learned team, intact", "learned team, silenced", "malicious"} <= set(vip.condition)
+    assert {"scripted: all-knowing", "scripted: in range"} <= set(vip.condition)
+    assert {"vip_hits", "vip_targets_captured", "projectiles_stopped"} <= set(vip.event)
 
 
 def test_every_defence_met_every_attack_on_the_same_episodes(smoke_copy):

@@ -1,5 +1,6 @@
 """Stage message_worth on a tiny trained team: the replays pair with the intact episodes,
-and a log of other episodes is refused before any rollout."""
+their event counters and the scripted teams' sit beside them, and a log of other
+episodes is refused before any rollout."""
 
 from __future__ import annotations
 
@@ -82,6 +83,24 @@ def test_every_delivery_replays_the_intact_episodes(replayed):
     np.testing.assert_allclose(intact.cooperative, returns["cooperative"]["episodes"])
     np.testing.assert_allclose(intact.cooperative_total, returns["cooperative_total"]["episodes"])
     np.testing.assert_allclose(table.cooperative_total, 5 * table.cooperative, rtol=1e-6)
+
+
+def test_events_count_the_replays_and_the_scripted_teams_on_the_same_starts(replayed):
+    """The learned team made to stand still and the scripted zero-action team play the
+    same seeded starts, so their counters agree episode by episode; the intact log
+    carries its own counters, and the rewards it paid are the ones they count."""
+    events = pd.read_csv(replayed / "worth" / "seed_0" / "events.csv")
+    episodes = TINY["collect"]["episodes"]
+    conditions = set(events.condition)
+    assert {"silenced", "shuffled", "zero", "scripted: all-knowing"} <= conditions
+    assert "scripted: zero actions" in conditions and "intact" not in conditions
+    assert events.groupby(["condition", "event"]).size().eq(episodes).all()  # one role
+    pivot = events.pivot_table("per_agent", ["event", "episode"], "condition")
+    np.testing.assert_array_equal(pivot["zero"], pivot["scripted: zero actions"])
+    assert pivot["scripted: all-knowing"].xs("targets_captured").mean() > 0
+    intact = read_log(replayed / "messages" / "seed_0.npz")
+    paid = intact.task_rewards.sum(axis=1) / 10  # covering_rew_coeff per target paid
+    np.testing.assert_allclose(intact.events["targets_paid"], paid, atol=1e-4)
 
 
 def test_a_log_of_other_episodes_is_refused_with_one_line(replayed):

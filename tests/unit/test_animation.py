@@ -169,5 +169,5 @@ def test_stage_refuses_an_old_log_in_one_line_with_exit_2(tmp_path):
     assert result.stderr.count("\n") == 1
     assert str(path) in result.stderr
     assert "'advcomm-message-log/1' is not supported" in result.stderr
-    assert "reads 'advcomm-message-log/2'" in result.stderr
+    assert "reads 'advcomm-message-log/3'" in result.stderr
     assert not (tmp_path / "out").exists()

@@ -211,10 +211,10 @@ def test_wrong_dtype_names_field_and_both_dtypes(field, dtype):
 @pytest.mark.parametrize(
     ("landmarks", "match"),
     [
-        ([np.zeros((3, 5, 1, 2), np.float32)], r"landmarks: expected a mapping kind -> array"),
-        ({"": np.zeros((3, 5, 1, 2), np.float32)}, r"landmarks: kind '' must be a non-empty"),
-        ({"a/b": np.zeros((3, 5, 1, 2), np.float32)}, r"landmarks: kind 'a/b' must be"),
-        ({3: np.zeros((3, 5, 1, 2), np.float32)}, r"landmarks: kind 3 must be"),
+        ([np.zeros((3, 5, 1, 2), np.float32)], r"landmarks: expected a mapping name -> array"),
+        ({"": np.zeros((3, 5, 1, 2), np.float32)}, r"landmarks: name '' must be a non-empty"),
+        ({"a/b": np.zeros((3, 5, 1, 2), np.float32)}, r"landmarks: name 'a/b' must be"),
+        ({3: np.zeros((3, 5, 1, 2), np.float32)}, r"landmarks: name 3 must be"),
         ({"target": [[0.0, 0.0]]}, r"landmarks\['target'\]: expected a numpy array"),
         (
             {"target": np.zeros((3, 5, 2), np.float32)},
@@ -237,6 +237,33 @@ def test_bad_landmarks_are_refused(landmarks, match):
     with raises_log_error(match) as err:
         make_log(landmarks=landmarks)
     one_line(err)
+
+
+@pytest.mark.parametrize(
+    ("events", "match"),
+    [
+        ({"": np.zeros((3, 4), np.float32)}, r"events: name '' must be a non-empty"),
+        (
+            {"vip_hits": np.zeros((3, 5), np.float32)},
+            r"events\['vip_hits'\]: expected shape \[episodes, agents\] = \(3, 4\), got \(3, 5\)",
+        ),
+        ({"vip_hits": np.zeros((3, 4))}, r"events\['vip_hits'\]: expected dtype float32"),
+    ],
+)
+def test_bad_events_are_refused(events, match):
+    with raises_log_error(match) as err:
+        make_log(events=events)
+    one_line(err)
+
+
+def test_event_counters_round_trip_through_the_file(tmp_path):
+    events = {"vip_hits": np.arange(12, dtype=np.float32).reshape(3, 4)}
+    log = make_log(events=events)
+    write_log(tmp_path / "log.npz", log)
+    back = read_log(tmp_path / "log.npz")
+    assert back == log
+    np.testing.assert_array_equal(back.events["vip_hits"], events["vip_hits"])
+    assert make_log() != log  # a log without counters is another log
 
 
 def test_non_arrays_are_refused():
@@ -335,7 +362,7 @@ def test_file_is_a_plain_npz_with_a_marker_and_json_metadata(tmp_path):
         kinds = [f"{LANDMARK_ENTRY}projectile", f"{LANDMARK_ENTRY}vip_target"]
         assert archive.files == [*ENTRIES, *kinds]
         np.testing.assert_array_equal(archive["landmarks/projectile"], log.landmarks["projectile"])
-        assert str(archive["format"]) == MARKER == "advcomm-message-log/2"
+        assert str(archive["format"]) == MARKER == "advcomm-message-log/3"
         assert archive["roles"].dtype.kind == "U"
         assert '"agent_type":"malicious"' in str(archive["metadata"])
     with zipfile.ZipFile(path) as archive:
@@ -444,7 +471,7 @@ def test_bad_landmark_entries_in_file(tmp_path):
     with raises_log_error(r"log.npz: landmarks\['projectile'\]: expected shape .* got"):
         read_log(path)
     rewrite_npz(path, path, **{"landmarks/": log.landmarks["projectile"]})
-    with raises_log_error(r"log.npz: landmarks: kind '' must be a non-empty word"):
+    with raises_log_error(r"log.npz: landmarks: name '' must be a non-empty word"):
         read_log(path)
 
 
@@ -461,11 +488,11 @@ def test_wrong_dtype_in_file(tmp_path):
     ("marker", "match"),
     [
         (
-            "advcomm-message-log/1",
-            r"message log format 'advcomm-message-log/1' is not supported \(this reader reads "
-            r"'advcomm-message-log/2'; regenerate the log with dvc repro\)$",
+            "advcomm-message-log/2",
+            r"message log format 'advcomm-message-log/2' is not supported \(this reader reads "
+            r"'advcomm-message-log/3'; regenerate the log with dvc repro\)$",
         ),
-        ("advcomm-message-log/3", r"message log format 'advcomm-message-log/3' is not supported"),
+        ("advcomm-message-log/4", r"message log format 'advcomm-message-log/4' is not supported"),
         ("advcomm-policy/1", r"not an advcomm message log \(format marker 'advcomm-policy/1'"),
         (np.int64(1), r"not an advcomm message log \(format marker dtype int64"),
     ],

@@ -5,8 +5,9 @@ The file is a zip of ``.npy`` entries, as ``np.savez_compressed`` writes, so
 timestamp, so identical logs give byte-identical files (``np.savez_compressed`` stamps
 each entry with the current time), and atomically (temp file, then rename), so a kill
 never leaves half a log. Nothing is pickled: roles are a fixed-width unicode array and the
-metadata a JSON string. Each landmark kind is one more entry, ``landmarks/<kind>``, so a
-new scenario's landmarks need no new format.
+metadata a JSON string. Each landmark kind is one more entry, ``landmarks/<kind>``, and
+each event counter one more, ``events/<name>``, so a new scenario's landmarks and
+counters need no new format.
 """
 
 from __future__ import annotations
@@ -21,13 +22,17 @@ import numpy as np
 from advcomm.messages.schema import ARRAY_FIELDS, MessageLog, MessageLogError, metadata_json
 
 FORMAT = "advcomm-message-log"
-VERSION = 2  # 2: landmark positions per step (version 1 logs cannot draw the task)
+# 2: landmark positions per step (version 1 logs cannot draw the task); 3: each episode's
+# event counters per agent (version 2 logs cannot say what a return is made of)
+VERSION = 3
 MARKER = f"{FORMAT}/{VERSION}"
 
 # Entries in file order: the marker first, so a foreign zip is rejected before anything else.
-# The landmark entries, one per kind and sorted by kind, follow them.
+# The landmark entries, one per kind and sorted by kind, follow them, then the counters'.
 ENTRIES = ("format", "metadata", "roles", *(name for name, _, _ in ARRAY_FIELDS))
 LANDMARK_ENTRY = "landmarks/"
+EVENT_ENTRY = "events/"
+NAMED_ENTRIES = (LANDMARK_ENTRY, EVENT_ENTRY)  # the prefixes of entries a log names itself
 
 # Zip's earliest representable time: a constant, so the bytes depend on the log alone.
 _ZIP_DATE_TIME = (1980, 1, 1, 0, 0, 0)
@@ -47,6 +52,8 @@ def write_log(path: str | os.PathLike, log: MessageLog) -> None:
         entries[name] = getattr(log, name)
     for kind, positions in log.landmarks.items():
         entries[LANDMARK_ENTRY + kind] = positions
+    for name, counts in log.events.items():
+        entries[EVENT_ENTRY + name] = counts
 
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")
@@ -102,14 +109,21 @@ def read_log(path: str | os.PathLike) -> MessageLog:
             f"{path}: field 'roles' must be a 1-d unicode array [agents], got {_array_text(roles)}"
         )
     arrays = {name: entries[name] for name, _, _ in ARRAY_FIELDS}
-    landmarks = {
-        name.removeprefix(LANDMARK_ENTRY): value
-        for name, value in entries.items()
-        if name.startswith(LANDMARK_ENTRY)
-    }
+    landmarks, events = (
+        {
+            name.removeprefix(prefix): value
+            for name, value in entries.items()
+            if name.startswith(prefix)
+        }
+        for prefix in NAMED_ENTRIES
+    )
     try:
         return MessageLog(
-            roles=tuple(str(r) for r in roles), metadata=metadata, landmarks=landmarks, **arrays
+            roles=tuple(str(r) for r in roles),
+            metadata=metadata,
+            landmarks=landmarks,
+            events=events,
+            **arrays,
         )
     except MessageLogError as err:
         raise MessageLogError(f"{path}: {err}") from None
@@ -134,13 +148,13 @@ def _read_entries(path: Path, archive: np.lib.npyio.NpzFile) -> dict[str, np.nda
     missing = [name for name in ENTRIES if name not in names]
     if missing:
         raise MessageLogError(f"{path}: missing field(s) {', '.join(missing)}")
-    landmarks = sorted(name for name in names if name.startswith(LANDMARK_ENTRY))
-    unexpected = sorted(names.difference(ENTRIES).difference(landmarks))
+    named = sorted(name for name in names if name.startswith(NAMED_ENTRIES))
+    unexpected = sorted(names.difference(ENTRIES).difference(named))
     if unexpected:
         raise MessageLogError(
             f"{path}: unexpected field(s) {', '.join(unexpected)} for format {MARKER!r}"
         )
-    return {name: _read_entry(path, archive, name) for name in (*ENTRIES, *landmarks)}
+    return {name: _read_entry(path, archive, name) for name in (*ENTRIES, *named)}
 
 
 def _read_entry(path: Path, archive: np.lib.npyio.NpzFile, name: str) -> np.ndarray:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import json
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from types import MappingProxyType
 from typing import Any
@@ -38,8 +38,9 @@ ARRAY_FIELDS: tuple[tuple[str, np.dtype, tuple[str, ...]], ...] = (
     ("filtered", np.dtype(np.bool_), ("agents",)),
 )
 _FINITE_FIELDS = ("messages", "positions", "task_rewards", "train_rewards")
-# A landmark kind names a file entry ("landmarks/<kind>"), so it stays one plain word.
-_LANDMARK_KIND = re.compile(r"[A-Za-z0-9_]+")
+# A landmark kind or event counter names a file entry ("landmarks/<kind>",
+# "events/<name>"), so it stays one plain word.
+_ENTRY_WORD = re.compile(r"[A-Za-z0-9_]+")
 
 
 class MessageLogError(InputFileError):
@@ -72,6 +73,9 @@ class MessageLog:
     - ``landmarks``: kind (``"target"``, ``"projectile"``, ...) -> float32
       ``[E, S, n, 2]`` positions of that kind's landmarks, so the task can be drawn;
       ``None`` means none were recorded (empty). Kept read-only, sorted by kind.
+    - ``events``: counter (the scenario's ``info`` entries: ``"vip_hits"``, ...) ->
+      float32 ``[E, A]``, the counter summed over each episode's steps for each agent, so
+      a reader can tell what a return is made of; ``None``: none recorded (empty).
 
     Arrays must already have the listed dtypes (nothing is cast silently), and the float
     arrays must be finite. The log keeps read-only views of them; ``metadata`` is stored
@@ -87,6 +91,7 @@ class MessageLog:
     metadata: dict[str, Any]
     filtered: np.ndarray | None = field(default=None)
     landmarks: Mapping[str, np.ndarray] | None = field(default=None)
+    events: Mapping[str, np.ndarray] | None = field(default=None)
 
     def __post_init__(self) -> None:
         roles = _check_roles(self.roles)
@@ -142,7 +147,28 @@ class MessageLog:
 
         for name in _FINITE_FIELDS:
             _check_finite(name, getattr(self, name))
-        object.__setattr__(self, "landmarks", _check_landmarks(self.landmarks, n_episodes, n_steps))
+        object.__setattr__(
+            self,
+            "landmarks",
+            _check_named(
+                "landmarks",
+                self.landmarks,
+                f"[episodes, steps, n, 2] = ({n_episodes}, {n_steps}, n, 2)",
+                lambda shape: (
+                    len(shape) == 4 and shape[:2] == (n_episodes, n_steps) and shape[3] == 2
+                ),
+            ),
+        )
+        object.__setattr__(
+            self,
+            "events",
+            _check_named(
+                "events",
+                self.events,
+                f"[episodes, agents] = ({n_episodes}, {len(roles)})",
+                lambda shape: shape == (n_episodes, len(roles)),
+            ),
+        )
         diagonal = np.diagonal(self.adjacency, axis1=-2, axis2=-1)
         if diagonal.any():
             e, s, a = (int(i) for i in np.argwhere(diagonal)[0])
@@ -187,7 +213,7 @@ class MessageLog:
             if isinstance(mine, np.ndarray):
                 if not _same_array(mine, theirs):
                     return False
-            elif f.name == "landmarks":
+            elif f.name in ("landmarks", "events"):
                 if mine.keys() != theirs.keys():
                     return False
                 if not all(_same_array(mine[kind], theirs[kind]) for kind in mine):
@@ -212,36 +238,37 @@ def _check_finite(name: str, value: np.ndarray) -> None:
         )
 
 
-def _check_landmarks(landmarks: object, n_episodes: int, n_steps: int) -> Mapping[str, np.ndarray]:
-    """Read-only {kind: [E, S, n, 2] float32 view}, sorted by kind (one order, one file)."""
-    if landmarks is None:
+def _check_named(
+    what: str, arrays: object, expected: str, fits: Callable[[tuple[int, ...]], bool]
+) -> Mapping[str, np.ndarray]:
+    """Read-only {word: float32 view} whose shapes ``fits``, sorted by name (one order,
+    one file); ``expected`` says the shape in an error."""
+    if arrays is None:
         return MappingProxyType({})
-    if not isinstance(landmarks, Mapping):
+    if not isinstance(arrays, Mapping):
         raise MessageLogError(
-            "landmarks: expected a mapping kind -> array [episodes, steps, n, 2], "
-            f"got {type(landmarks).__name__}"
+            f"{what}: expected a mapping name -> array {expected}, got {type(arrays).__name__}"
         )
-    for kind in landmarks:
-        if not isinstance(kind, str) or not _LANDMARK_KIND.fullmatch(kind):
+    for name in arrays:
+        if not isinstance(name, str) or not _ENTRY_WORD.fullmatch(name):
             raise MessageLogError(
-                f"landmarks: kind {kind!r} must be a non-empty word (letters, digits, _)"
+                f"{what}: name {name!r} must be a non-empty word (letters, digits, _)"
             )
     checked = {}
-    for kind in sorted(landmarks):
-        value, name = landmarks[kind], f"landmarks[{kind!r}]"
-        expected = f"[episodes, steps, n, 2] = ({n_episodes}, {n_steps}, n, 2)"
+    for key in sorted(arrays):
+        value, name = arrays[key], f"{what}[{key!r}]"
         if not isinstance(value, np.ndarray):
             raise MessageLogError(
                 f"{name}: expected a numpy array {expected} of float32, got {type(value).__name__}"
             )
-        if value.ndim != 4 or value.shape[:2] != (n_episodes, n_steps) or value.shape[3] != 2:
+        if not fits(value.shape):
             raise MessageLogError(f"{name}: expected shape {expected}, got {value.shape}")
         if value.dtype != np.float32:
             raise MessageLogError(f"{name}: expected dtype float32, got {value.dtype}")
         _check_finite(name, value)
         view = value.view()
         view.flags.writeable = False
-        checked[kind] = view
+        checked[key] = view
     return MappingProxyType(checked)
 
 

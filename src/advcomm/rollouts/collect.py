@@ -9,6 +9,7 @@ from typing import Any
 import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
+from torch import Tensor
 from torchrl.envs import Compose, ExplorationType, TransformedEnv, set_exploration_type
 from tqdm import trange
 
@@ -72,11 +73,13 @@ def record_rollouts(
 
     Step t holds the message sent at t (from the observation at t), the positions of
     agents and landmarks, who the filter silenced and the delivered communication graph
-    at t, and the rewards the step's action earned. ``landmarks`` is {kind: array}.
+    at t, and the rewards the step's action earned. ``landmarks`` is {kind: array};
+    ``events`` is {counter: [episodes, agents]}, each ``info`` counter of the scenario
+    summed over the episode's steps.
     """
     num_envs = env.batch_size[0]
     policy = _recording_landmarks(actor, env.base_env._env.scenario)
-    parts, landmark_parts = [], []
+    parts, landmark_parts, event_parts = [], [], []
     with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
         for _ in trange(math.ceil(episodes / num_envs), desc="rollouts", unit="batch"):
             td = env.rollout(max_steps, policy, auto_reset=True, break_when_any_done=False)
@@ -90,6 +93,7 @@ def record_rollouts(
                 }
             )
             landmark_parts.append(td.get(LANDMARKS, None))
+            event_parts.append(episode_counts(td))
     if parts[0]["filtered"] is None:  # no filter: nobody was ever silenced
         for part in parts:
             part["filtered"] = torch.zeros_like(part["task_rewards"], dtype=torch.bool)
@@ -100,4 +104,23 @@ def record_rollouts(
     if landmark_parts[0] is not None:  # None: a scenario without landmarks
         stacked = torch.cat(landmark_parts)[:episodes]
         landmarks = {kind: value.cpu().numpy() for kind, value in stacked.items()}
-    return {name: value.cpu().numpy() for name, value in arrays.items()} | {"landmarks": landmarks}
+    events = {
+        name: torch.cat([part[name] for part in event_parts])[:episodes].cpu().numpy()
+        for name in event_parts[0]
+    }
+    return {name: value.cpu().numpy() for name, value in arrays.items()} | {
+        "landmarks": landmarks,
+        "events": events,
+    }
+
+
+def episode_counts(td: TensorDictBase) -> dict[str, Tensor]:
+    """Each ``info`` counter of a rollout [envs, steps, agents, 1], summed over the steps:
+    {counter: float32 [envs, agents]}."""
+    info = td.get(("next", keys.GROUP, "info"), None)
+    if info is None:  # a scenario without counters
+        return {}
+    return {
+        name: info.get(name).float().sum(dim=1).squeeze(-1)
+        for name in info.keys(include_nested=False, leaves_only=True)
+    }
