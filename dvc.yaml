@@ -413,14 +413,13 @@ stages:
             cache: false
         - reports/scenarios/${key}/coherence_decay.png:
             cache: false
+        - reports/metrics/stats_${key}.json:   # per-seed statistics: a file, not a headline
+            cache: false
       plots:
         - reports/scenarios/${key}/coherence_decay.csv:
             cache: false
             x: lag
             y: autocorrelation_mean
-      metrics:
-        - reports/metrics/stats_${key}.json:
-            cache: false
 
   train_detector:
     foreach: ${scenarios}
@@ -807,6 +806,7 @@ stages:
       - src/advcomm/report/document.py
       - src/advcomm/report/events.py
       - src/advcomm/report/figures.py
+      - src/advcomm/report/headline.py
       - src/advcomm/report/csv_input.py
       - src/advcomm/report/defences.py
       - src/advcomm/report/defences_figure.py
@@ -837,6 +837,9 @@ stages:
       - reports/figures:
           cache: false
       - reports/REPORT.md:
+          cache: false
+    metrics:   # what `dvc metrics show` and `dvc exp show` print: the run's headline
+      - reports/metrics/headline.json:
           cache: false
 
   animations:

@@ -95,7 +95,7 @@ def test_one_finished_mlflow_run_per_stage_execution(smoke_copy):
 def test_report_lists_the_wall_time_of_every_stage_run_before_it(smoke_copy):
     report = (smoke_copy / "reports" / "REPORT.md").read_text()
     runs = smoke_runs(smoke_copy)
-    started = next(r.info.start_time for r in runs if r.info.run_name == "report")
+    started = next(r.info.start_time for r in runs if r.data.tags["stage"] == "report")
     before = [r for r in runs if r.info.end_time <= started]
     assert len(before) >= len(runs) - 3  # all but the report and, maybe, the animations
     stage_runs = [r.info.run_name for r in before if "dvc_stage" in r.data.tags]
@@ -138,9 +138,14 @@ def test_report_has_verdicts_for_every_hypothesis_and_both_sides(smoke_copy):
 
 
 def test_report_is_the_parent_mlflow_run_of_the_stage_runs(smoke_copy):
+    """The run that stands for the whole dvc repro is named for it and its commit, holds
+    the headline metrics, and every stage's run nests under it."""
     runs = smoke_runs(smoke_copy)
     report = [r for r in runs if r.data.tags["stage"] == "report"]
     assert len(report) == 1
+    assert report[0].info.run_name == f"dvc repro @ {report[0].data.tags['git_commit'][:7]}"
+    assert "mlflow.parentRunId" not in report[0].data.tags
+    assert report[0].data.metrics["vip.verdicts_compared"] == 6
     stage_runs = [r for r in runs if "dvc_stage" in r.data.tags]
     before = [r for r in stage_runs if r.info.end_time <= report[0].info.start_time]
     assert len(before) >= len(stage_runs) - 3  # all but the report and, maybe, animations
@@ -148,6 +153,29 @@ def test_report_is_the_parent_mlflow_run_of_the_stage_runs(smoke_copy):
     parents = {r.info.run_id for r in stage_runs}
     seed_runs = [r for r in runs if "seed" in r.data.tags]
     assert seed_runs and all(r.data.tags["mlflow.parentRunId"] in parents for r in seed_runs)
+
+
+def test_dvc_metrics_show_prints_the_headline_and_no_per_seed_statistic(smoke_copy):
+    result = subprocess.run(
+        [str(ROOT / ".venv" / "bin" / "dvc"), "metrics", "show", "--json"],
+        cwd=smoke_copy,
+        capture_output=True,
+        text=True,
+        env=ENV,
+        timeout=300,
+    )
+    assert result.returncode == 0, result.stderr
+    shown = json.loads(result.stdout)
+    files = {name for run in shown.values() for name in run["data"]}
+    assert files == {"reports/metrics/headline.json"}
+    headline = shown[next(iter(shown))]["data"]["reports/metrics/headline.json"]["data"]
+    for scenario in ("discovery", "vip"):
+        entry = headline[scenario]
+        assert {"team_return", "silenced_share_of_advantage", "verdicts_agree"} <= set(entry)
+        assert set(entry["seeds_rose"]) == {
+            "faulty", "self_interested", "disruptive", "malicious", "omniscient"
+        }
+        assert "filter" in entry["defence_gain_over_none"]
 
 
 def test_make_table_prints_ours_and_the_thesis(smoke_copy):
