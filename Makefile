@@ -60,9 +60,8 @@ table-%: $(STAMP) ## table-6.1 ... table-6.13: ours vs thesis, rebuilt here if b
 figure-%: $(STAMP) ## figure-6.1 ... figure-6.5: the PNG's path, rebuilt here if built before, else the committed CPU run's; BUILD=1 rebuilds anyway
 	$(PY) tools/show_table.py $(if $(BUILD),--build) --figure $*
 
-mlflow-ui: $(STAMP) ## open the MLflow UI on the local tracking store, on the advcomm experiment's runs
-	$(PY) -c 'from advcomm.tracking import tracking_uri, use_store; use_store(tracking_uri())'
-	$(VENV)/bin/mlflow ui --backend-store-uri $(MLFLOW_TRACKING_URI)
+mlflow-ui: $(STAMP) ## serve the MLflow UI on the tracking store; prints the advcomm runs table's URL first
+	$(PY) tools/mlflow_ui.py $(if $(PORT),--port $(PORT))
 
 clean: ## remove caches (keeps .venv, data and the artefact store)
 	rm -rf .pytest_cache .ruff_cache

@@ -34,7 +34,14 @@ from advcomm.report.message_worth import scenarios_worth, worth_markdown, worth_
 from advcomm.report.tables import load_ours, load_reference, per_seed, side_by_side, to_markdown
 from advcomm.report.thesis_numbering import TableId, in_thesis, report_figures, report_tables
 from advcomm.seed_layout import seed_entry
-from advcomm.tracking import EXPERIMENT, flatten, git_commit, stage_run, tracking_uri
+from advcomm.tracking import (
+    EXPERIMENT,
+    flatten,
+    git_commit,
+    stage_run,
+    stand_for_repro,
+    tracking_uri,
+)
 
 
 def seed_tables(
@@ -308,21 +315,11 @@ def main() -> None:
     metrics_file.write_text(json.dumps(headlines, indent=2) + "\n")
     logged = {"params_hash": params.digest(), "seeds": ",".join(map(str, seeds))}
     with stage_run(uri, "report", logged, {"seeds": logged["seeds"]}, run_name="report") as r:
-        client = mlflow.MlflowClient()
-        # the run that stands for the whole dvc repro: named for it, every stage under it
-        client.set_tag(r.info.run_id, "mlflow.runName", repro_run_name(provenance["git commit"]))
-        for child in children:  # the UI shows every DVC stage's run (and its seeds') under it
-            if "dvc_stage" in child.data.tags:
-                client.set_tag(child.info.run_id, "mlflow.parentRunId", r.info.run_id)
+        stand_for_repro(r.info.run_id, provenance["git commit"], children)
         mlflow.log_metrics(numeric_leaves(headlines))
         mlflow.log_artifact(str(args.out / "REPORT.md"))
         mlflow.log_artifact(str(metrics_file))
         mlflow.log_artifacts(str(args.out / "tables"), artifact_path="tables")
-
-
-def repro_run_name(commit: str) -> str:
-    """The MLflow name of the run that stands for a whole ``dvc repro``."""
-    return f"dvc repro @ {commit[:7]}"
 
 
 def numeric_leaves(headlines: dict) -> dict[str, float]:

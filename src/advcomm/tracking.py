@@ -11,12 +11,13 @@ from __future__ import annotations
 import fcntl
 import os
 import subprocess
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager, nullcontext
 from pathlib import Path
 from typing import Any
 
 import mlflow
+from mlflow.entities import Run
 
 EXPERIMENT = "advcomm"
 DEFAULT_TRACKING_URI = "sqlite:///mlflow.db"
@@ -106,6 +107,22 @@ def tag_active_run(tags: Mapping[str, str]) -> None:
     """Tag the stage's MLflow run, when one is open (under ``dvc repro``)."""
     if mlflow.active_run() is not None:
         mlflow.set_tags(dict(tags))
+
+
+def repro_run_name(commit: str) -> str:
+    """The MLflow name of the run that stands for a whole ``dvc repro``."""
+    return f"dvc repro @ {commit[:7]}"
+
+
+def stand_for_repro(run_id: str, commit: str, stage_runs: Sequence[Run]) -> None:
+    """Make run ``run_id`` (the report's) the one that stands for the whole ``dvc repro``:
+    named for it and its commit, with every DVC stage's run (and so its seeds') under it,
+    so the UI's runs table opens on one row per repro."""
+    client = mlflow.MlflowClient()
+    client.set_tag(run_id, "mlflow.runName", repro_run_name(commit))
+    for child in stage_runs:
+        if "dvc_stage" in child.data.tags:
+            client.set_tag(child.info.run_id, "mlflow.parentRunId", run_id)
 
 
 def join_report_run() -> None:

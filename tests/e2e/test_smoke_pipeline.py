@@ -173,7 +173,11 @@ def test_dvc_metrics_show_prints_the_headline_and_no_per_seed_statistic(smoke_co
         entry = headline[scenario]
         assert {"team_return", "silenced_share_of_advantage", "verdicts_agree"} <= set(entry)
         assert set(entry["seeds_rose"]) == {
-            "faulty", "self_interested", "disruptive", "malicious", "omniscient"
+            "faulty",
+            "self_interested",
+            "disruptive",
+            "malicious",
+            "omniscient",
         }
         assert "filter" in entry["defence_gain_over_none"]
 
