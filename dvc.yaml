@@ -756,7 +756,7 @@ stages:
     do:
       cmd: >-
         python stages/learning.py --scenario ${key} --data data
-        --out reports/scenarios/${key}/learning
+        --out reports/scenarios/${key}/learning --plots reports/scenarios/${key}/curves
       deps:
         - stages/learning.py
         - src/advcomm/__init__.py
@@ -776,12 +776,18 @@ stages:
         - src/advcomm/validation.py
         - data/${key}/coop
         - data/${key}/adv
+        - data/${key}/ensemble
       params:
         - seeds
         - agents.types
       outs:
         - reports/scenarios/${key}/learning:
             cache: false
+      plots:   # every training curve, one file a curve and seed: dvc plots show / diff
+        - reports/scenarios/${key}/curves:
+            cache: false
+            x: iteration
+            y: return
 
   report:
     cmd: >-

@@ -182,6 +182,45 @@ def test_dvc_metrics_show_prints_the_headline_and_no_per_seed_statistic(smoke_co
         assert "filter" in entry["defence_gain_over_none"]
 
 
+def test_dvc_plots_show_draws_every_training_curve(smoke_copy, tmp_path):
+    """The learning stage's plots: one file a curve and seed, cooperative, each type,
+    omniscient and the ablation ensemble's team, drawn into one page by dvc plots show."""
+    for scenario in ("discovery", "vip"):
+        folder = smoke_copy / "reports" / "scenarios" / scenario / "curves"
+        names = {path.stem for path in folder.glob("*.csv")}
+        assert names == {
+            f"{curve}_seed_0"
+            for curve in (
+                "cooperative",
+                "faulty",
+                "self_interested",
+                "disruptive",
+                "malicious",
+                "omniscient",
+                "ensemble",
+            )
+        }
+        frame = pd.read_csv(folder / "malicious_seed_0.csv")
+        assert list(frame.columns) == ["iteration", "return"] and frame["return"].notna().all()
+    result = subprocess.run(
+        [
+            str(ROOT / ".venv" / "bin" / "dvc"),
+            "plots",
+            "show",
+            "--json",
+            "reports/scenarios/vip/curves",
+        ],
+        cwd=smoke_copy,
+        capture_output=True,
+        text=True,
+        env=ENV,
+        timeout=300,
+    )
+    assert result.returncode == 0, result.stderr
+    shown = json.loads(result.stdout)
+    assert any("malicious_seed_0.csv" in name for name in shown), list(shown)[:5]
+
+
 def test_make_table_prints_ours_and_the_thesis(smoke_copy):
     result = subprocess.run(
         [sys.executable, "tools/show_table.py", "6.4"],
