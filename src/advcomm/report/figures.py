@@ -1,6 +1,7 @@
 """Figures 6.1-6.5 (and a scenario's curves beyond the thesis): reward per training
 iteration, cooperative vs adversarial, from the learning stage's copies of the curves:
-the mean over seeds, shaded by its 95% bootstrap interval over seeds."""
+the mean over seeds, shaded by its 95% bootstrap interval over seeds, one panel per agent
+type."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import pandas as pd
 
 from advcomm.evaluation.roles import type_label
 from advcomm.report.over_seeds import Bootstrap, band_over_seeds
-from advcomm.report.plots import saved_axes
+from advcomm.report.plots import saved_panels
 from advcomm.report.thesis_numbering import FigureId
 from advcomm.seed_layout import seed_entry
 
@@ -39,24 +40,24 @@ def plot_figure(
     out: Path,
     bootstrap: Bootstrap,
 ) -> None:
-    """``curves(scenario, agent_type, seed)`` is the path of a training curve."""
-    with saved_axes(
+    """One panel per agent type of the figure (the team, and the adversary beside it),
+    so no two types' bands overlap; ``curves(scenario, agent_type, seed)`` is the path of
+    a training curve."""
+    panel_titles = [
+        "the team alone" if t == "cooperative" else f"with a {type_label(t).lower()} agent"
+        for t in figure.curves
+    ]
+    with saved_panels(
         out,
+        panel_titles,
         xlabel="training iteration (one episode per env)",
         ylabel="episode task return",
         title=f"Figure {name} (ours, {len(seeds)} seed(s)): {figure.title}, {title}",
-    ) as ax:
-        for agent_type in figure.curves:
+    ) as panels:
+        for ax, agent_type in zip(panels, figure.curves, strict=True):
             paths = [curves(figure.scenario, agent_type, seed) for seed in seeds]
-            team = agent_type == "cooperative"
-            lines = [
-                (
-                    "cooperative_return",
-                    "-",
-                    "cooperative" if team else f"cooperative (with {agent_type})",
-                )
-            ]
-            if not team:
+            lines = [("cooperative_return", "-", "cooperative")]
+            if agent_type != "cooperative":
                 lines.append(
                     ("adversary_task_return", "--", f"{type_label(agent_type).lower()} agent")
                 )
