@@ -123,6 +123,23 @@ def percent(value: float) -> str:
     return f"{value:.0%}".replace("-", "−")
 
 
+def message_lines(tables: Path) -> list[str]:
+    """Per scenario, the team's return per agent and what silencing every message costs
+    it, with its interval and the premise; one line for a run that predates the stage."""
+    path = tables / "message_worth.csv"
+    if not path.is_file():
+        return ["- The committed run predates the `message_worth` stage."]
+    frame = read_table(path)
+    silenced = frame[(frame["delivery"] == "silenced") & frame["ran"].astype(bool)]
+    return [
+        f"- {scenario_card(row['scenario']).display_title()}: the team earns "
+        f"{signed(row['intact'])} per agent; silenced, {percent(row['share'])} "
+        f"[{percent(row['share_low'])}, {percent(row['share_high'])}] of that: "
+        f"it **{row['premise']}** the premise (a loss of at least 25%, interval clear of 0)"
+        for _, row in silenced.iterrows()
+    ]
+
+
 def defence_lines(tables: Path) -> list[str]:
     """Per scenario and attack, the defence other than the oracle that recovers most of the
     oracle's gain, with its interval, or that the oracle's gain is not clear of 0; one line
@@ -188,6 +205,11 @@ def results_block(results: Path) -> str:
         "Verdicts, ours beside the thesis's (`docs/results/cpu/tables/verdicts.csv`):",
         "",
         *verdict_table(verdicts),
+        "",
+        "Does the team need its messages? (`docs/results/cpu/tables/message_worth.csv`, 95% "
+        "intervals):",
+        "",
+        *message_lines(results / "tables"),
         "",
         f"The teams' training return per agent and episode, the mean of the first and the last "
         f"{LEARNING_WINDOW} iterations (`docs/results/cpu/curves/`):",

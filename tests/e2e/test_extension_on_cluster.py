@@ -36,7 +36,7 @@ DEFENCES = ["none", "oracle", "norm_clip"]  # all six built-in ones: test_smoke_
 KINDS = ("statistics", "scores", "filtering", "omniscient", "multi_adversary")
 NODE_IP = "127.0.0.2"  # loopback that Ray does not map to the network address
 RAY = str(Path(sys.executable).parent / "ray")
-# Ray 2.60's nodes and drivers authenticate with a token (README, "Seeds"). `ray start
+# Ray 2.60's nodes and drivers authenticate with a token (docs/seeds-and-parallel.md). `ray start
 # --head` refuses to start without one, so the cluster gets its own in the environment:
 # the test neither needs nor touches ~/.ray/auth_token, whatever ran before it.
 ENV = {

@@ -59,6 +59,18 @@ def make_results(folder: Path) -> Path:
     pd.DataFrame(
         {"agent_type": ["malicious"] * 3, "seed": [0, 1, 2], "outcome": ["rose", "rose", "x"]}
     ).to_csv(tables / "learning_vip.csv", index=False)
+    pd.DataFrame(
+        {
+            "scenario": ["vip", "vip"],
+            "delivery": ["silenced", "shuffled"],
+            "ran": [True, True],
+            "intact": [40.0, 40.0],
+            "share": [-0.5, -0.1],
+            "share_low": [-0.6, -0.2],
+            "share_high": [-0.4, 0.0],
+            "premise": ["meets", ""],
+        }
+    ).to_csv(tables / "message_worth.csv", index=False)
     return folder
 
 
@@ -78,6 +90,10 @@ def test_the_block_states_the_run_its_seeds_verdicts_and_learning(tmp_path):
     assert "in 4 sitting(s), seeds 0, 1, 2 (N = 3)" in block
     assert "| VIP, ours | supported | inconclusive |" in block
     assert "| VIP, thesis | supported | contradicted |" in block
+    assert (
+        "- VIP: the team earns 40.0 per agent; silenced, −50% [−60%, −40%] of that: it "
+        "**meets** the premise" in block
+    )
     assert "1 of 2 verdicts agree" in block
     assert "- VIP: malicious 2/3" in block
     assert "- VIP (25 iterations): seed 0 −1.0 → 2.0, seed 1 1.0 → 4.0, seed 2 3.0 → 6.0" in block
