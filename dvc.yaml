@@ -27,7 +27,7 @@ stages:
         - seeds
         - check
         - scenarios.${key}
-      metrics:
+      outs:   # a check of the scenario, not a result: not among the headline metrics
         - data/${key}/random_baseline.json:
             cache: false
 

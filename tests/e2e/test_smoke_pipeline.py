@@ -364,3 +364,52 @@ def test_the_logs_a_defence_reads_hold_the_episodes_it_would_play(smoke_copy, na
         recorded = rows[(rows.attack == "malicious") & (rows.adversaries == k)]
         for column in ("cooperative", "adversarial"):
             assert replayed[column].tolist() == pytest.approx(recorded[column].tolist()), k
+
+
+def dvc(copy: Path, *args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [str(ROOT / ".venv" / "bin" / "dvc"), *args],
+        cwd=copy,
+        capture_output=True,
+        text=True,
+        env=ENV,
+        timeout=600,
+    )
+
+
+def test_dvc_exp_run_records_the_param_beside_the_headline_and_refuses_a_bad_value(smoke_copy):
+    """Last in the module: it changes the copy's params. An experiment on a small target
+    shows its param and the headline metric in dvc exp show; a bad value fails in the
+    first stage with the params' one line and exit code 2."""
+    ran = dvc(
+        smoke_copy,
+        "exp",
+        "run",
+        "-n",
+        "more-checks",
+        "-S",
+        "check.episodes=3",
+        "random_baseline@discovery",
+    )
+    assert ran.returncode == 0, ran.stdout[-2000:] + ran.stderr[-2000:]
+    shown = dvc(smoke_copy, "exp", "show", "--json")
+    assert shown.returncode == 0, shown.stderr
+    experiments = [
+        rev
+        for row in json.loads(shown.stdout)
+        for experiment in row.get("experiments") or []
+        for rev in experiment["revs"]
+        if rev["name"] == "more-checks"
+    ]
+    assert len(experiments) == 1
+    data = experiments[0]["data"]
+    assert data["params"]["params.yaml"]["data"]["check"]["episodes"] == 3
+    headline = data["metrics"]["reports/metrics/headline.json"]["data"]
+    assert isinstance(headline["discovery"]["team_return"], float)
+    bad = dvc(
+        smoke_copy, "exp", "run", "-S", "scenarios.vip.task.comms_range=0", "random_baseline@vip"
+    )
+    assert bad.returncode != 0
+    said = bad.stdout + bad.stderr
+    assert "error: params.yaml: params: invalid scenarios.vip.task.comms_range=0" in said
+    assert "exited with 2" in said
