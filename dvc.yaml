@@ -784,8 +784,7 @@ stages:
         - reports/scenarios/${key}/learning:
             cache: false
       plots:   # every training curve, one file a curve and seed: dvc plots show / diff
-        - reports/scenarios/${key}/curves:
-            cache: false
+        - reports/scenarios/${key}/curves:   # cached, so dvc plots diff reads other revisions
             x: iteration
             y: return
 
