@@ -253,6 +253,30 @@ def test_the_figure_is_written(tmp_path):
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def test_the_figure_plots_each_defences_paired_change_against_none_and_fits(tmp_path, monkeypatch):
+    from advcomm.report import plots
+
+    drawn = []
+    save = plots._save
+
+    def keep(fig, out):
+        save(fig, out)
+        ax = fig.axes[0]
+        points = {bars.get_label(): bars.lines[0].get_ydata() for bars in ax.containers}
+        drawn.append((plots.text_fits(fig), points))
+
+    monkeypatch.setattr(plots, "_save", keep)
+    write_scenario(tmp_path)
+    (found,) = found_for(tmp_path)
+    plot_defences(found, tmp_path / "figure.png")
+    ((fits, points),) = drawn
+    assert fits
+    for defended in found.attacks[0].defended:
+        plotted = [series[0] for label, series in points.items() if label == defended.defence]
+        assert plotted == [pytest.approx(defended.change.estimate)], defended.defence
+    assert "none" not in points
+
+
 def test_the_section_comes_after_the_learning_summary_and_before_provenance(tmp_path):
     write_scenario(tmp_path)
     comparison = verdicts.Comparison("AUC", 0.9, 0.85, 0.95, ">", 0.5, 0.95)

@@ -1,6 +1,8 @@
-"""``figures/defences_<scenario>.png``: the team's return per agent under each defence
-and attack, with its 95% bootstrap interval (seeds, then episodes within them), grouped
-by attack so each defence reads against no defence on the same episodes."""
+"""``figures/defences_<scenario>.png``: each defence's paired change of the team's return
+per agent against no defence, per attack, with its paired 95% bootstrap interval (seeds,
+then episodes within them). Absolute returns with their between-seed spread would hide
+every difference; the paired change on the same episodes shows it (a bar that clears 0
+is a defence that helps, or costs, against that attack)."""
 
 from __future__ import annotations
 
@@ -20,32 +22,35 @@ def figure_name(scenario: str) -> str:
     return f"defences_{scenario}.png"
 
 
-def returns_by_defence(found: ScenarioDefences) -> dict[str, list[Comparison]]:
-    """Defence (no defence first) -> its team return on each attack, in attack order."""
-    by_defence = {BASELINE: [a.baseline for a in found.attacks]}
+def changes_by_defence(found: ScenarioDefences) -> dict[str, list[Comparison]]:
+    """Defence (no defence left out: its change is 0) -> its paired change on each attack,
+    in attack order."""
+    by_defence: dict[str, list[Comparison]] = {}
     for a in found.attacks:
         for d in a.defended:
-            by_defence.setdefault(d.defence, []).append(d.team)
+            by_defence.setdefault(d.defence, []).append(d.change)
     return by_defence
 
 
 def plot_defences(found: ScenarioDefences, out: Path) -> None:
-    """One point per defence and attack, its interval as the error bar; ``found`` must
-    hold attacks (the stage ran for the scenario)."""
-    by_defence = returns_by_defence(found)
+    """One point per defence and attack, its paired interval as the error bar; ``found``
+    must hold attacks (the stage ran for the scenario)."""
+    by_defence = changes_by_defence(found)
     x = np.arange(len(found.attacks))
-    step = GROUP_WIDTH / len(by_defence)
+    step = GROUP_WIDTH / max(1, len(by_defence))
+    level = found.attacks[0].baseline.level
     with saved_axes(
         out,
         xlabel="attack",
-        ylabel="team return per agent",
-        title=f"Defences, {found.title}: team return ({found.attacks[0].baseline.level:.0%} "
-        "interval)",
+        ylabel=f"team return per agent, change against {BASELINE}",
+        title=f"Defences, {found.title}: each defence against {BASELINE} on the same "
+        f"episodes (paired {level:.0%} interval)",
         size=(max(7.0, 1.2 * len(x)), 4.5),
     ) as ax:
-        for i, (defence, returns) in enumerate(by_defence.items()):
-            mean = np.array([c.estimate for c in returns])
-            ends = np.array([[c.estimate - c.low, c.high - c.estimate] for c in returns]).T
+        ax.axhline(0.0, color="grey", linewidth=0.8)
+        for i, (defence, changes) in enumerate(by_defence.items()):
+            mean = np.array([c.estimate for c in changes])
+            ends = np.array([[c.estimate - c.low, c.high - c.estimate] for c in changes]).T
             spread = np.maximum(ends, 0.0)  # a zero-width interval's ends may miss by a bit
             offset = (i - (len(by_defence) - 1) / 2) * step
             ax.errorbar(x + offset, mean, yerr=spread, fmt="o", capsize=3, label=defence)

@@ -22,7 +22,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 # Characters of a title per inch of the axes or figure it sits over (about 10 pt text).
-CHARS_PER_INCH = 11
+CHARS_PER_INCH = 9
 PANEL_SIZE = (4.2, 3.4)  # inches, one panel of a row
 
 
