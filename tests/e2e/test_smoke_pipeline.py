@@ -218,7 +218,7 @@ def test_dvc_plots_show_draws_every_training_curve(smoke_copy, tmp_path):
         timeout=300,
     )
     assert result.returncode == 0, result.stderr
-    shown = json.loads(result.stdout)
+    shown = json.loads(result.stdout)["data"]
     assert any("malicious_seed_0.csv" in name for name in shown), list(shown)[:5]
 
 
@@ -382,6 +382,16 @@ def test_dvc_exp_run_records_the_param_beside_the_headline_and_refuses_a_bad_val
     """Last in the module: it changes the copy's params. An experiment on a small target
     shows its param and the headline metric in dvc exp show; a bad value fails in the
     first stage with the params' one line and exit code 2."""
+    committed = subprocess.run(  # as a user commits a run's headline before comparing
+        "git add reports/metrics/headline.json && git -c user.name=t -c user.email=t@t "
+        "commit -qm 'the smoke run' -- reports/metrics/headline.json",
+        shell=True,
+        cwd=smoke_copy,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert committed.returncode == 0, committed.stderr
     ran = dvc(
         smoke_copy,
         "exp",

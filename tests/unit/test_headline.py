@@ -84,3 +84,23 @@ def test_the_headline_holds_the_return_what_silencing_costs_and_the_verdicts():
     assert out["vip"]["needs_its_messages"] is True
     assert (out["vip"]["verdicts_agree"], out["vip"]["verdicts_compared"]) == (1, 2)
     assert "defence_gain_over_none" not in out["vip"]
+
+
+def test_a_share_of_nothing_is_null_not_nan():
+    episodes = np.arange(4)
+    frame = pd.concat(
+        pd.DataFrame(
+            {
+                "delivery": delivery,
+                "seed": 0,
+                "episode": episodes,
+                "cooperative": np.zeros(4),
+                "cooperative_total": np.zeros(4),
+            }
+        )
+        for delivery in ("intact", "silenced", "shuffled", "zero")
+    )
+    worth = [message_worth("discovery", "Discovery", Found(frame), BOOTSTRAP)]
+    agreement = pd.DataFrame({"scenario": [], "agree": [], "hypothesis": []})
+    out = headline(worth, agreement, {}, [])["discovery"]
+    assert out["team_return"] == 0.0 and out["silenced_share_of_return"] is None

@@ -20,8 +20,10 @@ from advcomm.report.verdicts import Learning
 BASELINE = "none"  # the defence every other one is compared with
 
 
-def _rounded(value: float) -> float:
-    return float(f"{value:.4g}")
+def _rounded(value: float) -> float | None:
+    """Four significant digits; None (JSON null) where there is no number, such as the
+    share of a return of 0, so the file stays strict JSON."""
+    return None if not np.isfinite(value) else float(f"{value:.4g}")
 
 
 def messages_headline(worth: MessageWorth) -> dict[str, Any]:
@@ -46,7 +48,7 @@ def learning_headline(results: Sequence[Learning]) -> dict[str, int]:
     return rose
 
 
-def defences_headline(found: ScenarioDefences) -> dict[str, float]:
+def defences_headline(found: ScenarioDefences) -> dict[str, float | None]:
     """Per defence, its mean paired change of the team's return against none over every
     attack (the team alone left out: that row is the price of robustness, no attack)."""
     changes: dict[str, list[float]] = {}
