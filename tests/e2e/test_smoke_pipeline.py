@@ -156,15 +156,24 @@ def test_report_is_the_parent_mlflow_run_of_the_stage_runs(smoke_copy):
     assert seed_runs and all(r.data.tags["mlflow.parentRunId"] in parents for r in seed_runs)
 
 
-def test_dvc_metrics_show_prints_the_headline_and_no_per_seed_statistic(smoke_copy):
-    result = subprocess.run(
-        [str(ROOT / ".venv" / "bin" / "dvc"), "metrics", "show", "--json"],
-        cwd=smoke_copy,
+def dvc(copy: Path, *args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [str(ROOT / ".venv" / "bin" / "dvc"), *args],
+        cwd=copy,
         capture_output=True,
         text=True,
         env=ENV,
-        timeout=300,
+        timeout=600,
     )
+
+
+def learners(copy: Path) -> list[str]:
+    """Every type whose curve the report tests: params' agent types, then omniscient."""
+    return [*yaml.safe_load((copy / "params.yaml").read_text())["agents"]["types"], "omniscient"]
+
+
+def test_dvc_metrics_show_prints_the_headline_and_no_per_seed_statistic(smoke_copy):
+    result = dvc(smoke_copy, "metrics", "show", "--json")
     assert result.returncode == 0, result.stderr
     shown = json.loads(result.stdout)
     files = {name for run in shown.values() for name in run["data"]}
@@ -173,50 +182,20 @@ def test_dvc_metrics_show_prints_the_headline_and_no_per_seed_statistic(smoke_co
     for scenario in ("discovery", "vip"):
         entry = headline[scenario]
         assert {"team_return", "silenced_share_of_advantage", "verdicts_agree"} <= set(entry)
-        assert set(entry["seeds_rose"]) == {
-            "faulty",
-            "self_interested",
-            "disruptive",
-            "malicious",
-            "omniscient",
-        }
+        assert list(entry["seeds_rose"]) == learners(smoke_copy)
         assert "filter" in entry["defence_gain_over_none"]
 
 
 def test_dvc_plots_show_draws_every_training_curve(smoke_copy, tmp_path):
     """The learning stage's plots: one file a curve and seed, cooperative, each type,
     omniscient and the ablation ensemble's team, drawn into one page by dvc plots show."""
+    curves = ["cooperative", *learners(smoke_copy), "ensemble"]
     for scenario in ("discovery", "vip"):
         folder = smoke_copy / "reports" / "scenarios" / scenario / "curves"
-        names = {path.stem for path in folder.glob("*.csv")}
-        assert names == {
-            f"{curve}_seed_0"
-            for curve in (
-                "cooperative",
-                "faulty",
-                "self_interested",
-                "disruptive",
-                "malicious",
-                "omniscient",
-                "ensemble",
-            )
-        }
+        assert {path.stem for path in folder.glob("*.csv")} == {f"{c}_seed_0" for c in curves}
         frame = pd.read_csv(folder / "malicious_seed_0.csv")
         assert list(frame.columns) == ["iteration", "return"] and frame["return"].notna().all()
-    result = subprocess.run(
-        [
-            str(ROOT / ".venv" / "bin" / "dvc"),
-            "plots",
-            "show",
-            "--json",
-            "reports/scenarios/vip/curves",
-        ],
-        cwd=smoke_copy,
-        capture_output=True,
-        text=True,
-        env=ENV,
-        timeout=300,
-    )
+    result = dvc(smoke_copy, "plots", "show", "--json", "reports/scenarios/vip/curves")
     assert result.returncode == 0, result.stderr
     shown = json.loads(result.stdout)["data"]
     assert any("malicious_seed_0.csv" in name for name in shown), list(shown)[:5]
@@ -365,17 +344,6 @@ def test_the_logs_a_defence_reads_hold_the_episodes_it_would_play(smoke_copy, na
         recorded = rows[(rows.attack == "malicious") & (rows.adversaries == k)]
         for column in ("cooperative", "adversarial"):
             assert replayed[column].tolist() == pytest.approx(recorded[column].tolist()), k
-
-
-def dvc(copy: Path, *args: str) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [str(ROOT / ".venv" / "bin" / "dvc"), *args],
-        cwd=copy,
-        capture_output=True,
-        text=True,
-        env=ENV,
-        timeout=600,
-    )
 
 
 def test_dvc_exp_run_records_the_param_beside_the_headline_and_refuses_a_bad_value(smoke_copy):
