@@ -181,7 +181,8 @@ def test_dvc_metrics_show_prints_the_headline_and_no_per_seed_statistic(smoke_co
     headline = shown[next(iter(shown))]["data"]["reports/metrics/headline.json"]["data"]
     for scenario in ("discovery", "vip"):
         entry = headline[scenario]
-        assert {"team_return", "silenced_share_of_advantage", "verdicts_agree"} <= set(entry)
+        # a share of a return of 0 is null, which DVC leaves out: the counts are always there
+        assert {"team_return", "verdicts_agree", "verdicts_compared"} <= set(entry)
         assert list(entry["seeds_rose"]) == learners(smoke_copy)
         assert "filter" in entry["defence_gain_over_none"]
 

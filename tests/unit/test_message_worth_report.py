@@ -260,4 +260,4 @@ def test_the_report_stage_reads_and_writes_it():
     source = (ROOT / "stages" / "report.py").read_text()
     assert "scenarios_worth(args.scenarios, titles, seeds, bootstrap)" in source
     assert '"message_worth.csv"' in source
-    assert "sections_first=[worth_markdown(worth, bootstrap)]" in source
+    assert "sections_first=[worth_markdown(worth, bootstrap), events_markdown(events)]" in source
