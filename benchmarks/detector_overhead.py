@@ -3,7 +3,7 @@
 The online filter scores every environment's current window once per step, so scoring
 ``--num-envs`` windows must cost less than the environment step it rides on; the default
 detector (DOMINANT with ``use_delta``, the ``dominant+delta`` row) is asked for at most a
-quarter of it (issue 13), the others for less than the whole. Measured:
+quarter of it (the online filter's speed goal), the others for less than the whole. Measured:
 
 (a) one ``vmas.make_env(scenario=advcomm.scenarios.discovery.Scenario(),
     num_envs=60, n_adversaries=1)`` step, ``env.step(actions)`` with actions from

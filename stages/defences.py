@@ -1,4 +1,4 @@
-"""Stage defences: one defence against every attack, on the same seeded episodes (issue 26).
+"""Stage defences: one defence against every attack, on the same seeded episodes.
 
 Once per seed, the defence plays each attack's evaluation episodes: the team alone (the
 price of robustness), each adversary type, the omniscient agent and every count of

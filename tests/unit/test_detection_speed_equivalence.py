@@ -1,6 +1,6 @@
 """DOMINANT's fast scoring path gives the scores of the message-passing one it replaced.
 
-``reference_dominant_scores`` is the scoring code from before issue 13: one ``Batch`` of
+``reference_dominant_scores`` is the scoring code from before the fast path: one ``Batch`` of
 window graphs, a sparse CSR ``adj_t`` through the backbone's own ``GCNConv`` layers, the
 structure rebuilt from ``edge_index``. It is frozen here, apart from the package's
 scoring code (only ``window_graphs`` and ``gcn_adjacency``, which training still uses

@@ -1,4 +1,4 @@
-"""Every TPR/FPR line of the report names its seed (issue 25, item 6): the rates CSVs carry
+"""Every TPR/FPR line of the report names its seed: the rates CSVs carry
 the seed, and the report, which pools them over seeds, writes one line per seed."""
 
 import re

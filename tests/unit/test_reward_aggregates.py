@@ -1,5 +1,5 @@
 """The reward tables' two aggregates of the team's reward: the per-agent mean the thesis's
-numbers stand beside, and the team's total, ours only (issue 25, item 5)."""
+numbers stand beside, and the team's total, ours only."""
 
 import numpy as np
 import pandas as pd

@@ -12,12 +12,10 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from advcomm.report.defences import NO_ATTACK, ScenarioDefences
+from advcomm.report.defences import BASELINE, NO_ATTACK, ScenarioDefences
 from advcomm.report.document import agreement_counts
 from advcomm.report.message_worth import MEETS, MessageWorth
 from advcomm.report.verdicts import Learning
-
-BASELINE = "none"  # the defence every other one is compared with
 
 
 def _rounded(value: float) -> float | None:
