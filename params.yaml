@@ -9,6 +9,7 @@ device: auto          # auto | cpu | cuda
 scenarios:
   discovery:          # Table B.1
     num_envs: 60
+    cooperative_num_envs: null   # the width the team's training stages step at; null: num_envs
     max_steps: 200
     task:
       n_agents: 5
@@ -25,8 +26,13 @@ scenarios:
       adversary_iterations: null
       omniscient_iterations: null
       ensemble_iterations: null
+    training:         # this scenario's own PPO entries (any of training's, below); null: training's
+      lr: null
+      n_minibatch_iters: null
+      minibatch_size: null
   vip:                # Table B.2
     num_envs: 60
+    cooperative_num_envs: null
     max_steps: 500
     task:
       n_agents: 3
@@ -54,6 +60,10 @@ scenarios:
       adversary_iterations: null
       omniscient_iterations: null
       ensemble_iterations: null
+    training:
+      lr: null
+      n_minibatch_iters: null
+      minibatch_size: null
 
 check:                # stage random_baseline: random-policy baseline of each scenario
   episodes: 2
@@ -72,8 +82,8 @@ training:             # IPPO; Table B values, BenchMARL on-policy defaults other
   exploration_eps_init: 0.8     # off-policy only
   exploration_eps_end: 0.01     # off-policy only
   exploration_anneal_frames: 1000000
-  n_minibatch_iters: 45
-  minibatch_size: 400
+  n_minibatch_iters: 45         # passes over each collected batch (BenchMARL's on_policy_n_minibatch_iters)
+  minibatch_size: 400           # frames per gradient step: a pass takes num_envs * max_steps / minibatch_size
   checkpoint_every: 10          # iterations
   adversary_critic: own         # "joint": its value reads every agent (tried: docs/decisions.md)
   adversary_advantage: raw      # "standardised": over each batch (tried: docs/decisions.md)

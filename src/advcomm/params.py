@@ -9,7 +9,7 @@ from __future__ import annotations
 import hashlib
 import json
 from collections.abc import Iterable
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import (
     BaseModel,
@@ -54,50 +54,6 @@ class ScheduleParams(Section):
     ensemble_iterations: PositiveInt = 100
 
 
-# A scenario's own schedule counts, each optional: a profile's budget where one scenario
-# needs fewer iterations than another (``Params.schedule_of``).
-ScheduleOverrides = create_model(
-    "ScheduleOverrides",
-    __base__=Section,
-    __doc__="Counts of ``schedule`` that one scenario replaces.",
-    **{name: (PositiveInt | None, None) for name in ScheduleParams.model_fields},
-)
-
-
-class ScenarioParams(Section):
-    """How to run one scenario: vectorisation, episode length, the scenario's kwargs (with
-    a named ``reading`` of its card over them, if any), the numbers of malicious agents
-    the ``multi_adversary`` stage adds to its team, and any ``schedule`` counts of its own."""
-
-    num_envs: PositiveInt
-    max_steps: PositiveInt
-    task: dict[str, Any]
-    reading: str | None = None
-    multi_adversaries: list[PositiveInt] = Field(min_length=1)
-    schedule: ScheduleOverrides = ScheduleOverrides()
-
-    @field_validator("multi_adversaries")
-    @classmethod
-    def _distinct_counts(cls, counts: list[int]) -> list[int]:
-        if len(set(counts)) != len(counts):
-            raise ValueError(f"counts repeat: {counts}")
-        return counts
-
-
-class CheckParams(Section):
-    """Stage ``random_baseline``: episodes of uniformly random actions per scenario."""
-
-    episodes: PositiveInt = 2
-
-
-class ModelParams(Section):
-    """The role-aware policy (Table B: num_cells [256, 256], Tanh)."""
-
-    message_dim: PositiveInt = 32
-    num_cells: list[PositiveInt] = [256, 256]
-    activation: Literal["tanh", "relu", "elu"] = "tanh"
-
-
 class TrainingParams(Section):
     """IPPO (Table B values; BenchMARL's on-policy defaults for what the thesis omits).
 
@@ -125,6 +81,71 @@ class TrainingParams(Section):
     adversary_critic: Literal["own", "joint"] = "own"
     adversary_advantage: Literal["raw", "standardised"] = "raw"
     adversary_messages: Literal["deterministic", "stochastic"] = "stochastic"
+
+
+def _checked_as(annotation: Any, constraints: list[Any]) -> Any:
+    """``annotation`` carrying a field's constraints (``gt``, ``le``...), if it has any."""
+    return Annotated[annotation, *constraints] if constraints else annotation
+
+
+def overrides_of(section: type[Section], what: str) -> type[Section]:
+    """A model of ``section``'s entries, each optional and checked as ``section`` checks
+    it: what one scenario replaces of a shared section, so that a profile can give one
+    scenario the budget it needs without changing the other's."""
+    fields = {
+        name: (_checked_as(field.annotation, field.metadata) | None, None)
+        for name, field in section.model_fields.items()
+    }
+    return create_model(
+        f"{section.__name__}Overrides",
+        __base__=Section,
+        __doc__=f"Entries of ``{what}`` that one scenario replaces.",
+        **fields,
+    )
+
+
+ScheduleOverrides = overrides_of(ScheduleParams, "schedule")
+TrainingOverrides = overrides_of(TrainingParams, "training")
+
+
+class ScenarioParams(Section):
+    """How to run one scenario: vectorisation, episode length, the scenario's kwargs (with
+    a named ``reading`` of its card over them, if any), the numbers of malicious agents
+    the ``multi_adversary`` stage adds to its team, and any ``schedule`` counts and
+    ``training`` entries of its own (:meth:`Params.schedule_of`, :meth:`Params.training_of`)."""
+
+    num_envs: PositiveInt
+    # The width the cooperative team trains at (null: num_envs). A team of several learners
+    # needs more frames per iteration than one adversary fine-tuned beside it, and the
+    # adversary stages need not pay for them (docs/decisions.md, "VIP's training budget").
+    cooperative_num_envs: PositiveInt | None = None
+    max_steps: PositiveInt
+    task: dict[str, Any]
+    reading: str | None = None
+    multi_adversaries: list[PositiveInt] = Field(min_length=1)
+    schedule: ScheduleOverrides = ScheduleOverrides()
+    training: TrainingOverrides = TrainingOverrides()
+
+    @field_validator("multi_adversaries")
+    @classmethod
+    def _distinct_counts(cls, counts: list[int]) -> list[int]:
+        if len(set(counts)) != len(counts):
+            raise ValueError(f"counts repeat: {counts}")
+        return counts
+
+
+class CheckParams(Section):
+    """Stage ``random_baseline``: episodes of uniformly random actions per scenario."""
+
+    episodes: PositiveInt = 2
+
+
+class ModelParams(Section):
+    """The role-aware policy (Table B: num_cells [256, 256], Tanh)."""
+
+    message_dim: PositiveInt = 32
+    num_cells: list[PositiveInt] = [256, 256]
+    activation: Literal["tanh", "relu", "elu"] = "tanh"
 
 
 class FaultyParams(Section):
@@ -299,6 +320,18 @@ class Params(Section):
         """``schedule`` with the counts ``scenarios.<scenario>.schedule`` replaces."""
         own = self.scenarios[scenario].schedule.model_dump(exclude_none=True)
         return self.schedule.model_copy(update=own)
+
+    def training_envs(self, scenario: str, mode: str) -> int:
+        """How many environments a ``mode`` training stage of ``scenario`` steps at once."""
+        section = self.scenarios[scenario]
+        if mode == "cooperative" and section.cooperative_num_envs is not None:
+            return section.cooperative_num_envs
+        return section.num_envs
+
+    def training_of(self, scenario: str) -> TrainingParams:
+        """``training`` with the entries ``scenarios.<scenario>.training`` replaces."""
+        own = self.scenarios[scenario].training.model_dump(exclude_none=True)
+        return self.training.model_copy(update=own)
 
     def scenario_task(self, name: str) -> dict[str, Any]:
         """``scenarios.<name>.task`` with the values of its named ``reading`` put over it."""

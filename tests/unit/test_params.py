@@ -136,6 +136,46 @@ def test_a_scenario_replaces_only_the_schedule_counts_it_names(thesis_params):
     assert vip.model_copy(update={"adversary_iterations": 100}) == discovery == params.schedule
 
 
+def test_a_scenario_replaces_only_the_training_entries_it_names(thesis_params):
+    raw = copy.deepcopy(thesis_params)
+    raw["scenarios"]["vip"]["training"] = {"n_minibatch_iters": 7}
+    params = parse_params(raw)
+
+    vip, discovery = params.training_of("vip"), params.training_of("discovery")
+
+    assert vip.n_minibatch_iters == 7
+    assert discovery.n_minibatch_iters == raw["training"]["n_minibatch_iters"]
+    assert vip.model_copy(update={"n_minibatch_iters": discovery.n_minibatch_iters}) == discovery
+
+
+def test_the_team_trains_at_its_own_width_and_adversaries_at_num_envs(thesis_params):
+    raw = copy.deepcopy(thesis_params)
+    raw["scenarios"]["vip"]["cooperative_num_envs"] = 128
+    params = parse_params(raw)
+
+    assert params.training_envs("vip", "cooperative") == 128
+    assert params.training_envs("vip", "adversarial") == raw["scenarios"]["vip"]["num_envs"]
+    assert (
+        params.training_envs("discovery", "cooperative")
+        == raw["scenarios"]["discovery"]["num_envs"]
+    )
+
+
+@pytest.mark.parametrize(
+    ("entry", "message"),
+    [
+        ({"n_minibatch_iters": 0}, r"scenarios\.vip\.training\.n_minibatch_iters=0 "),
+        ({"gamma": 1.5}, r"scenarios\.vip\.training\.gamma=1\.5 "),
+        ({"minibatches": 3}, r"scenarios\.vip\.training\.minibatches=3 \(unknown key\)"),
+    ],
+)
+def test_a_scenario_training_entry_is_checked_as_the_shared_one(thesis_params, entry, message):
+    raw = copy.deepcopy(thesis_params)
+    raw["scenarios"]["vip"]["training"] = entry
+    with pytest.raises(ParamsError, match=message):
+        parse_params(raw)
+
+
 def test_unknown_scenario_section(thesis_params):
     raw = copy.deepcopy(thesis_params)
     raw["scenarios"]["disco"] = raw["scenarios"].pop("discovery")

@@ -78,6 +78,7 @@ def training_stage(
     """Train one policy; write ``policy.pt`` and ``curve.csv`` to ``out_dir`` and the
     resumable state to ``checkpoints``."""
     section = params.scenarios[scenario]
+    num_envs = params.training_envs(scenario, mode)
     config = params.scenario_config(scenario, n_adversaries=n_adversaries)
     init_roles = None
     if init_policy is not None:
@@ -86,12 +87,12 @@ def training_stage(
     out_dir.mkdir(parents=True, exist_ok=True)
     logged = {
         "scenario": config.model_dump(),
-        "num_envs": section.num_envs,
+        "num_envs": num_envs,
         "max_steps": section.max_steps,
         "agent_type": agent_type,
         "seed": params.seed,
         "model": params.model.model_dump(),
-        "training": params.training.model_dump(),
+        "training": params.training_of(scenario).model_dump(),
         "agent_params": dict(params.agents.params_of(agent_type)),
         "source_sha256": source_fingerprint(),
     }
@@ -107,14 +108,14 @@ def training_stage(
     setup = TrainingSetup(
         scenario=scenario,
         scenario_kwargs=config.model_dump(),
-        num_envs=section.num_envs,
+        num_envs=num_envs,
         max_steps=section.max_steps,
         agent_type=agent_type,
         agent_params=params.agents.params_of(agent_type),
         iterations=iterations,
         mode=mode,
         model=params.model,
-        training=params.training,
+        training=params.training_of(scenario),
         run_dir=checkpoint_dir(checkpoints, logged),
         seed=params.seed,
         device=params.device,
