@@ -15,10 +15,20 @@ scenarios:
   discovery: {num_envs: 32, max_steps: 200}
   vip:
     num_envs: 32
-    max_steps: 250
-    # VIP's team ignores its messages, and in the run of 3c9b9fa none of its 12 adversary
-    # curves rose past two standard errors in 60 iterations (decisions: "VIP's own schedule")
-    schedule: {adversary_iterations: 20, omniscient_iterations: 10, ensemble_iterations: 10}
+    # VIP's team learns its task only with Table B's frames and passes per iteration: 128
+    # envs x 250 steps, 40 passes, 100 iterations (about 160k gradient steps; it crossed 0 at
+    # about 110k). A VIP team iteration costs about 35 s a seed instead of 7, so this run is
+    # projected at over three hours (decisions: "What makes VIP's team learn its task",
+    # "A CPU run in which VIP's team learns")
+    cooperative_num_envs: 128
+    training: {n_minibatch_iters: 40}
+    # none of VIP's 12 adversary curves rose past two standard errors in 60 iterations in the
+    # run of 3c9b9fa, nor on a team at -63 in 40 (decisions: "VIP's own schedule")
+    schedule:
+      cooperative_iterations: 100
+      adversary_iterations: 20
+      omniscient_iterations: 10
+      ensemble_iterations: 10
 model:
   message_dim: 16
   num_cells: [64, 64]
