@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from advcomm.report.defences import NOTHING_TO_RECOVER, clear_of_zero
+from advcomm.report.defences import BASELINE, CEILING, NOTHING_TO_RECOVER, clear_of_zero
 from advcomm.report.document import agreement_counts
 from advcomm.report.verdicts import LEARNING_WINDOW, learning
 from advcomm.scenarios.registry import scenario_card
@@ -174,6 +174,44 @@ def defence_lines(tables: Path) -> list[str]:
     return lines
 
 
+def worst_case_lines(tables: Path) -> list[str]:
+    """Per scenario, the deployable defence (none among them, not the oracle) whose lowest
+    team return over the attacks is highest: the report's worst-case row, which
+    ``defences.csv`` marks (``worst_case``); none's from its own column. Nothing for a run
+    that predates the defences stage, one line for one that predates the row."""
+    path = tables / "defences.csv"
+    if not path.is_file():
+        return []
+    frame = read_table(path)
+    if "worst_case" not in frame.columns:
+        return ["- The committed run predates the Defences table's worst-case row."]
+    attacked = frame[frame["ran"].astype(bool) & (frame["adversaries"].fillna(0) > 0)]
+    lines = []
+    for scenario, rows in attacked.groupby("scenario", sort=False):
+        lowest = rows.loc[rows["team_none"].idxmin()]
+        cases = [(BASELINE, lowest["team_none"], lowest)]
+        marked = rows[rows["worst_case"].astype(bool) & (rows["defence"] != CEILING)]
+        cases += [(row["defence"], row["team"], row) for _, row in marked.iterrows()]
+        defence, team, row = max(cases, key=lambda case: case[1])
+        lines.append(
+            f"- {scenario_card(scenario).display_title()}: `{defence}`, {signed(team)} per "
+            f"agent at worst, under {row['attack']} ×{int(row['adversaries'])}"
+        )
+    return lines
+
+
+def worst_case_section(tables: Path) -> list[str]:
+    """:func:`worst_case_lines` under their heading, or nothing without them."""
+    lines = worst_case_lines(tables)
+    if not lines:
+        return []
+    heading = (
+        "The defence with the highest worst case, the lowest team return per agent it "
+        "allows over every attack (`docs/results/cpu/tables/defences.csv`, `worst_case`):"
+    )
+    return ["", heading, "", *lines]
+
+
 def signed(value: float) -> str:
     """One decimal, negatives with the minus sign the README's prose uses."""
     return f"{value:.1f}".replace("-", "−")
@@ -224,6 +262,7 @@ def results_block(results: Path) -> str:
         "(`docs/results/cpu/tables/defences.csv`, 95% intervals):",
         "",
         *defence_lines(results / "tables"),
+        *worst_case_section(results / "tables"),
         END,
     ]
     return "\n".join(lines)

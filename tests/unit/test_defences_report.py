@@ -1,6 +1,7 @@
 """What each defence recovers: paired changes against no defence, the share of the
 oracle's gain, the sentence naming the best defence, and the inputs' errors."""
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -179,6 +180,54 @@ def test_the_flat_table_holds_one_row_per_attack_and_defence(tmp_path):
     assert row.loc["filter", "change_low"] == pytest.approx(1.0)
     assert row.loc["filter", "team_none"] == pytest.approx(10.0)
     assert np.isnan(row.loc["oracle", "oracle_share"])
+
+
+# defence -> team shifts on ATTACKS whose worst cases fall under different attacks: the
+# filter's under malicious ×1 (10 − 4), the others' under malicious ×2
+WORST_SHIFTS = {
+    "none": (0.0, 0.0, 0.0),
+    "filter": (0.0, -4.0, 0.5),
+    "oracle": (0.0, 4.0, 2.0),
+    "median_aggregation": (0.0, 3.0, 1.5),
+}
+
+
+def test_each_defences_worst_case_is_its_lowest_return_over_the_attacks(tmp_path):
+    write_scenario(tmp_path, shifts=WORST_SHIFTS)
+    (found,) = found_for(tmp_path, shifts=WORST_SHIFTS)
+    cases = {c.defence: c for c in found.worst}
+
+    assert list(cases) == list(WORST_SHIFTS)
+    assert (cases["none"].attack.label, cases["none"].change) == ("malicious ×2", None)
+    assert cases["none"].team.estimate == pytest.approx(7.0)
+    assert cases["filter"].attack.label == "malicious ×1"
+    assert cases["filter"].team.estimate == pytest.approx(6.0)
+    assert cases["filter"].change.estimate == pytest.approx(-4.0)
+    assert cases["median_aggregation"].attack.label == "malicious ×2"
+    assert cases["median_aggregation"].change.estimate == pytest.approx(1.5)
+
+
+def test_the_highest_worst_case_is_named_without_the_oracle(tmp_path):
+    write_scenario(tmp_path, shifts=WORST_SHIFTS)
+    (found,) = found_for(tmp_path, shifts=WORST_SHIFTS)
+    text = defences_markdown([found], PARAMS, BOOTSTRAP)
+
+    best = r"- Discovery, worst case over the attacks: median_aggregation has the highest, "
+    assert re.search(best + r"8\.5 \[[\d.]+, [\d.]+\] under malicious ×2\.", text)
+    row = next(line for line in text.splitlines() if line.startswith("| worst case | |"))
+    none, filtered = [cell.strip() for cell in row.strip("|").split("|")][2:4]
+    assert re.fullmatch(r"7 \[[\d.]+, [\d.]+\]<br>under malicious ×2", none)
+    assert filtered == "6: −4 [−4, −4]<br>under malicious ×1"
+
+
+def test_the_flat_table_marks_each_defences_worst_case_row(tmp_path):
+    write_scenario(tmp_path, shifts=WORST_SHIFTS)
+    table = defences_table(found_for(tmp_path, shifts=WORST_SHIFTS))
+    marked = table[table.worst_case.astype(bool)].set_index("defence")
+
+    assert sorted(marked.index) == ["filter", "median_aggregation", "oracle"]
+    assert marked.loc["filter", "adversaries"] == 1
+    assert marked.loc["median_aggregation", "adversaries"] == 2
 
 
 def test_a_missing_seed_file_is_an_error_naming_it(tmp_path):

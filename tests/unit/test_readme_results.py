@@ -243,6 +243,39 @@ def test_the_block_names_the_defence_that_recovers_most_of_the_oracles_gain(tmp_
     assert "none ×0" not in block
 
 
+def test_the_block_names_the_defence_with_the_highest_worst_case(tmp_path):
+    results = make_results(tmp_path / "cpu")
+    rows = [
+        ("faulty", 1, "filter", 9.0, 8.0, False),
+        ("faulty", 1, "oracle", 9.0, 12.0, False),
+        ("malicious", 1, "filter", 5.0, 7.5, True),
+        ("malicious", 1, "oracle", 5.0, 11.0, True),
+        ("malicious", 2, "filter", 6.0, 8.5, False),
+        ("malicious", 2, "oracle", 6.0, 10.0, False),
+        ("faulty", 1, "median_aggregation", 9.0, 4.0, True),
+        ("malicious", 1, "median_aggregation", 5.0, 6.0, False),
+        ("malicious", 2, "median_aggregation", 6.0, 7.0, False),
+    ]
+    pd.DataFrame(
+        [
+            {**defence_row(a, k, d), "team_none": none, "team": team, "worst_case": worst}
+            for a, k, d, none, team, worst in rows
+        ]
+    ).to_csv(results / "tables" / "defences.csv", index=False)
+    block = readme_results.results_block(results)
+    assert "- VIP: `filter`, 7.5 per agent at worst, under malicious ×1" in block
+    assert "`oracle`" not in block.split("highest worst case")[1]
+
+
+def test_a_run_before_the_worst_case_row_says_so(tmp_path):
+    results = make_results(tmp_path / "cpu")
+    pd.DataFrame([defence_row("malicious", 1, "filter")]).to_csv(
+        results / "tables" / "defences.csv", index=False
+    )
+    block = readme_results.results_block(results)
+    assert "predates the Defences table's worst-case row" in block
+
+
 def test_a_run_before_the_defences_stage_says_so(tmp_path):
     block = readme_results.results_block(make_results(tmp_path / "cpu"))
     assert "predates the `defences` stage" in block

@@ -126,6 +126,40 @@ class Attack:
 
 
 @dataclass(frozen=True)
+class WorstCase:
+    """A defence's lowest team return over every attack (not the no-adversary row, which
+    is its price of robustness), the attack that gives it, and there its paired change
+    against none (None for none itself): what a user can count on whatever attacks."""
+
+    defence: str
+    attack: Attack
+    team: Comparison
+    change: Comparison | None
+
+
+def worst_cases(attacks: Sequence[Attack]) -> tuple[WorstCase, ...]:
+    """None's worst case, then each defence's, in the table's column order; none without
+    an attack."""
+    attacked = [a for a in attacks if a.adversaries > 0]
+    if not attacked:
+        return ()
+    lowest = min(attacked, key=lambda a: a.baseline.estimate)
+    found = [WorstCase(BASELINE, lowest, lowest.baseline, None)]
+    for column, _ in enumerate(attacked[0].defended):
+        attack = min(attacked, key=lambda a: a.defended[column].team.estimate)
+        own = attack.defended[column]
+        found.append(WorstCase(own.defence, attack, own.team, own.change))
+    return tuple(found)
+
+
+def best_worst_case(cases: Sequence[WorstCase]) -> WorstCase | None:
+    """The deployable defence (none among them, the oracle not) whose worst case is the
+    highest."""
+    deployable = [c for c in cases if c.defence != CEILING]
+    return max(deployable, key=lambda c: c.team.estimate) if deployable else None
+
+
+@dataclass(frozen=True)
 class ScenarioDefences:
     """A scenario's attacks; none when the stage has not run for it (``folder`` is not
     there)."""
@@ -134,6 +168,10 @@ class ScenarioDefences:
     title: str
     attacks: tuple[Attack, ...]
     folder: Path
+
+    @property
+    def worst(self) -> tuple[WorstCase, ...]:
+        return worst_cases(self.attacks)
 
 
 def team_return(rows: pd.DataFrame, what: str, bootstrap: Bootstrap) -> Comparison:

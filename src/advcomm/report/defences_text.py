@@ -1,6 +1,7 @@
 """The Defences section of REPORT.md and ``tables/defences.csv``: per scenario a table of
-every attack under every defence (:mod:`advcomm.report.defences`), which defence
-recovers most of the oracle's gain, and what the ablation ensemble's guarantee needs."""
+every attack under every defence (:mod:`advcomm.report.defences`) with each defence's
+worst case, which defence recovers most of the oracle's gain, which has the highest
+worst case, and what the ablation ensemble's guarantee needs."""
 
 from __future__ import annotations
 
@@ -18,6 +19,8 @@ from advcomm.report.defences import (
     Attack,
     Defended,
     ScenarioDefences,
+    WorstCase,
+    best_worst_case,
     gains,
 )
 from advcomm.report.defences_figure import figure_name
@@ -53,6 +56,7 @@ TABLE_COLUMNS = (
     "episodes_per_seed",
     *_names("team_none"),
     *(column for name in COMPARISONS for column in _names(name)),
+    "worst_case",  # this row is the defence's lowest team return over the attacks
     "level",
 )
 
@@ -115,7 +119,31 @@ def table_lines(found: ScenarioDefences) -> list[str]:
         cells = [row_label(a, marked), _episodes(a), _interval(a.baseline)]
         cells += [cell(d) for d in a.defended]
         lines.append(f"| {' | '.join(cells)} |")
+    if found.worst:
+        lines.append(f"| {WORST_CASE} | | {' | '.join(worst_cell(c) for c in found.worst)} |")
     return lines
+
+
+WORST_CASE = "worst case"
+
+
+def worst_cell(case: WorstCase) -> str:
+    """A defence's lowest team return over the attacks, under which attack, and its
+    paired change against none there."""
+    under = f"<br>under {case.attack.label}"
+    if case.change is None:
+        return f"{_interval(case.team)}{under}"
+    return f"{_number(case.team.estimate)}: {_interval(case.change, signed=True)}{under}"
+
+
+def worst_line(found: ScenarioDefences) -> str | None:
+    """Which deployable defence has the highest worst case (None: no attack ran)."""
+    best = best_worst_case(found.worst)
+    if best is None:
+        return None
+    where = f"{found.title}, {WORST_CASE} over the attacks"
+    under = f"{_interval(best.team)} under {best.attack.label}"
+    return f"{where}: {best.defence} has the highest, {under}."
 
 
 def best_line(title: str, attack: Attack) -> str | None:
@@ -158,6 +186,7 @@ def scenario_markdown(found: ScenarioDefences, params: DefencesParams) -> list[s
     if found.attacks[0].oracle is None:
         lines += [f"No {CEILING} ran: no ceiling to measure the defences' recovery against.", ""]
     attacked = [best_line(found.title, a) for a in found.attacks if a.adversaries > 0]
+    attacked.append(worst_line(found))
     lines += [f"- {line}" for line in attacked if line is not None]
     return [*lines, "", f"![Defences, {found.title}](figures/{figure_name(found.scenario)})", ""]
 
@@ -190,8 +219,9 @@ def _columns(name: str, c: Comparison | None) -> dict[str, float]:
     return dict(zip(_names(name), values, strict=True))
 
 
-def attack_rows(scenario: str, a: Attack) -> list[dict]:
-    """One row per defence other than none, beside the team's return under none."""
+def attack_rows(scenario: str, a: Attack, worst: frozenset[tuple[str, str, int]]) -> list[dict]:
+    """One row per defence other than none, beside the team's return under none;
+    ``worst``: the (defence, attack, adversaries) of each defence's worst case."""
     rows = []
     for d in a.defended:
         row = {
@@ -206,6 +236,7 @@ def attack_rows(scenario: str, a: Attack) -> list[dict]:
         }
         for name, field in COMPARISONS.items():
             row |= _columns(name, getattr(d, field))
+        row["worst_case"] = (d.defence, a.attack, a.adversaries) in worst
         rows.append({**row, "level": d.change.level})
     return rows
 
@@ -217,7 +248,10 @@ def defences_table(found: Sequence[ScenarioDefences]) -> pd.DataFrame:
     for scenario in found:
         if not scenario.attacks:
             rows.append({"scenario": scenario.scenario, "ran": False})
+        worst = frozenset(
+            (c.defence, c.attack.attack, c.attack.adversaries) for c in scenario.worst
+        )
         for a in scenario.attacks:
-            rows += attack_rows(scenario.scenario, a)
+            rows += attack_rows(scenario.scenario, a, worst)
     table = pd.DataFrame(rows, columns=list(TABLE_COLUMNS))
     return table.astype(dict.fromkeys(COUNTS, "Int64"))  # a not-run row leaves them blank
