@@ -23,7 +23,8 @@ scenarios:
     cooperative_num_envs: 128
     training: {n_minibatch_iters: 40}
     # none of VIP's 12 adversary curves rose past two standard errors in 60 iterations in the
-    # run of 3c9b9fa, nor on a team at -63 in 40 (decisions: "VIP's own schedule")
+    # run of 3c9b9fa (decisions: "VIP's own schedule"); beside a team at -63 none rose in 40,
+    # and the self-interested one did in 80 (decisions: "VIP's adversaries beside a team")
     schedule:
       cooperative_iterations: 100
       adversary_iterations: 20

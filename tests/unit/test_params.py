@@ -124,28 +124,26 @@ def test_invalid_value_is_named(thesis_params, path, value, message):
         parse_params(raw)
 
 
-def test_a_scenario_replaces_only_the_schedule_counts_it_names(thesis_params):
+@pytest.mark.parametrize(
+    ("section", "entry", "value", "merged"),
+    [
+        ("schedule", "adversary_iterations", 20, "schedule_of"),
+        ("training", "n_minibatch_iters", 7, "training_of"),
+    ],
+)
+def test_a_scenario_replaces_only_the_entries_it_names(
+    thesis_params, section, entry, value, merged
+):
     raw = copy.deepcopy(thesis_params)
-    raw["scenarios"]["vip"]["schedule"] = {"adversary_iterations": 20}
+    raw["scenarios"]["vip"][section] = {entry: value}
     params = parse_params(raw)
 
-    vip, discovery = params.schedule_of("vip"), params.schedule_of("discovery")
+    vip, discovery = getattr(params, merged)("vip"), getattr(params, merged)("discovery")
 
-    assert vip.adversary_iterations == 20
-    assert discovery.adversary_iterations == raw["schedule"]["adversary_iterations"]
-    assert vip.model_copy(update={"adversary_iterations": 100}) == discovery == params.schedule
-
-
-def test_a_scenario_replaces_only_the_training_entries_it_names(thesis_params):
-    raw = copy.deepcopy(thesis_params)
-    raw["scenarios"]["vip"]["training"] = {"n_minibatch_iters": 7}
-    params = parse_params(raw)
-
-    vip, discovery = params.training_of("vip"), params.training_of("discovery")
-
-    assert vip.n_minibatch_iters == 7
-    assert discovery.n_minibatch_iters == raw["training"]["n_minibatch_iters"]
-    assert vip.model_copy(update={"n_minibatch_iters": discovery.n_minibatch_iters}) == discovery
+    assert getattr(vip, entry) == value
+    assert getattr(discovery, entry) == raw[section][entry]
+    shared = getattr(params, section)
+    assert vip.model_copy(update={entry: raw[section][entry]}) == discovery == shared
 
 
 def test_the_team_trains_at_its_own_width_and_adversaries_at_num_envs(thesis_params):
