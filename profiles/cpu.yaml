@@ -15,6 +15,7 @@ scenarios:
   discovery: {num_envs: 32, max_steps: 200}
   vip:
     num_envs: 32
+    max_steps: 250
     # VIP's team learns its task only with Table B's frames and passes per iteration: 128
     # envs x 250 steps, 40 passes, 100 iterations (about 160k gradient steps; it crossed 0 at
     # about 110k). A VIP team iteration costs about 35 s a seed instead of 7, so this run is
