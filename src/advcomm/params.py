@@ -117,7 +117,8 @@ class ScenarioParams(Section):
     num_envs: PositiveInt
     # The width the cooperative team trains at (null: num_envs). A team of several learners
     # needs more frames per iteration than one adversary fine-tuned beside it, and the
-    # adversary stages need not pay for them (docs/decisions.md, "VIP's training budget").
+    # adversary stages need not pay for them (docs/decisions.md, "The CPU profile gives
+    # VIP's team Table B's frames and passes").
     cooperative_num_envs: PositiveInt | None = None
     max_steps: PositiveInt
     task: dict[str, Any]

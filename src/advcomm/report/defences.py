@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -169,8 +170,9 @@ class ScenarioDefences:
     attacks: tuple[Attack, ...]
     folder: Path
 
-    @property
+    @cached_property
     def worst(self) -> tuple[WorstCase, ...]:
+        """:func:`worst_cases` of the attacks, once: the table, its line and the CSV read it."""
         return worst_cases(self.attacks)
 
 

@@ -79,6 +79,7 @@ def training_stage(
     resumable state to ``checkpoints``."""
     section = params.scenarios[scenario]
     num_envs = params.training_envs(scenario, mode)
+    training = params.training_of(scenario)
     config = params.scenario_config(scenario, n_adversaries=n_adversaries)
     init_roles = None
     if init_policy is not None:
@@ -92,7 +93,7 @@ def training_stage(
         "agent_type": agent_type,
         "seed": params.seed,
         "model": params.model.model_dump(),
-        "training": params.training_of(scenario).model_dump(),
+        "training": training.model_dump(),
         "agent_params": dict(params.agents.params_of(agent_type)),
         "source_sha256": source_fingerprint(),
     }
@@ -115,7 +116,7 @@ def training_stage(
         iterations=iterations,
         mode=mode,
         model=params.model,
-        training=params.training_of(scenario),
+        training=training,
         run_dir=checkpoint_dir(checkpoints, logged),
         seed=params.seed,
         device=params.device,
