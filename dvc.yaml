@@ -131,9 +131,11 @@ stages:
       deps:
         - stages/train_omniscient.py
         - src/advcomm/__init__.py
+        - src/advcomm/adaptive.py
         - src/advcomm/agents
         - src/advcomm/cli.py
         - src/advcomm/comms
+        - src/advcomm/defences
         - src/advcomm/detection
         - src/advcomm/devices.py
         - src/advcomm/engine.py
@@ -143,6 +145,7 @@ stages:
         - src/advcomm/params.py
         - src/advcomm/registries.py
         - src/advcomm/roles.py
+        - src/advcomm/rollouts
         - src/advcomm/scenarios
         - src/advcomm/seed_jobs.py
         - src/advcomm/seed_layout.py
@@ -166,6 +169,61 @@ stages:
             persist: true
             cache: false
 
+  train_adaptive:   # an attacker against each defence of defences.adaptive (the filter's: train_omniscient)
+    matrix:
+      scenario: ${scenarios}
+      defence: ${defences.adaptive}
+    cmd: >-
+      python stages/train_adaptive.py --scenario ${item.scenario} --defence ${item.defence}
+      --malicious-policy data/${item.scenario}/adv/malicious/seed_{seed}/policy.pt
+      --detector data/${item.scenario}/detector/seed_{seed}/detector.pt
+      --ensemble data/${item.scenario}/ensemble/seed_{seed}/policy.pt
+      --out data/${item.scenario}/adv/adaptive_${item.defence}/seed_{seed}
+      --checkpoints data/${item.scenario}/checkpoints/adv/adaptive_${item.defence}/seed_{seed}
+    deps:
+      - stages/train_adaptive.py
+      - src/advcomm/__init__.py
+      - src/advcomm/adaptive.py
+      - src/advcomm/agents
+      - src/advcomm/cli.py
+      - src/advcomm/comms
+      - src/advcomm/defences
+      - src/advcomm/detection
+      - src/advcomm/devices.py
+      - src/advcomm/engine.py
+      - src/advcomm/keys.py
+      - src/advcomm/messages
+      - src/advcomm/models
+      - src/advcomm/params.py
+      - src/advcomm/registries.py
+      - src/advcomm/roles.py
+      - src/advcomm/rollouts
+      - src/advcomm/scenarios
+      - src/advcomm/seed_jobs.py
+      - src/advcomm/seed_layout.py
+      - src/advcomm/tracking.py
+      - src/advcomm/training
+      - src/advcomm/validation.py
+      - data/${item.scenario}/adv/malicious
+      - data/${item.scenario}/detector   # each seed reads only the files its defence does
+      - data/${item.scenario}/ensemble
+    params:
+      - seeds
+      - device
+      - model
+      - training
+      - agents
+      - detection.filter
+      - defences
+      - schedule.adaptive_iterations
+      - scenarios.${item.scenario}
+    outs:
+      - data/${item.scenario}/adv/adaptive_${item.defence}:
+          persist: true
+      - data/${item.scenario}/checkpoints/adv/adaptive_${item.defence}:
+          persist: true
+          cache: false
+
   train_ensemble:
     foreach: ${scenarios}
     do:
@@ -177,6 +235,7 @@ stages:
       deps:
         - stages/train_ensemble.py
         - src/advcomm/__init__.py
+        - src/advcomm/adaptive.py
         - src/advcomm/agents
         - src/advcomm/cli.py
         - src/advcomm/comms
@@ -607,6 +666,7 @@ stages:
     deps:
       - stages/defences.py
       - src/advcomm/__init__.py
+      - src/advcomm/adaptive.py
       - src/advcomm/agents
       - src/advcomm/cli.py
       - src/advcomm/comms
@@ -644,6 +704,7 @@ stages:
       - agents
       - detection.filter
       - defences.ablation_ensemble
+      - defences.adaptive
       - scenarios.${item.scenario}
     outs:
       - reports/scenarios/${item.scenario}/defences/${item.defence}:   # seed_<k>.csv
@@ -760,6 +821,7 @@ stages:
       deps:
         - stages/learning.py
         - src/advcomm/__init__.py
+        - src/advcomm/adaptive.py
         - src/advcomm/cli.py
         - src/advcomm/evaluation/__init__.py
         - src/advcomm/evaluation/roles.py
@@ -780,6 +842,8 @@ stages:
       params:
         - seeds
         - agents.types
+        - defences.run
+        - defences.adaptive
       outs:
         - reports/scenarios/${key}/learning:
             cache: false
@@ -796,6 +860,7 @@ stages:
     deps:
       - stages/report.py
       - src/advcomm/__init__.py
+      - src/advcomm/adaptive.py
       - src/advcomm/cli.py
       - src/advcomm/devices.py
       - src/advcomm/evaluation/__init__.py
@@ -808,6 +873,7 @@ stages:
       - src/advcomm/params.py
       - src/advcomm/registries.py
       - src/advcomm/report/__init__.py
+      - src/advcomm/report/adaptive.py
       - src/advcomm/report/document.py
       - src/advcomm/report/events.py
       - src/advcomm/report/figures.py

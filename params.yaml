@@ -26,6 +26,7 @@ scenarios:
       adversary_iterations: null
       omniscient_iterations: null
       ensemble_iterations: null
+      adaptive_iterations: null
     training:         # this scenario's own PPO entries (any of training's, below); null: training's
       lr: null
       n_minibatch_iters: null
@@ -60,6 +61,7 @@ scenarios:
       adversary_iterations: null
       omniscient_iterations: null
       ensemble_iterations: null
+      adaptive_iterations: null
     training:
       lr: null
       n_minibatch_iters: null
@@ -94,6 +96,7 @@ schedule:             # one iteration = one full episode in each of num_envs env
   adversary_iterations: 100
   omniscient_iterations: 100
   ensemble_iterations: 100      # the ablation ensemble's team, from the cooperative one (not in the thesis)
+  adaptive_iterations: 100      # each adaptive attacker, from the malicious one (not in the thesis)
 
 agents:
   types: [faulty, self_interested, disruptive, malicious]
@@ -124,6 +127,7 @@ detection:            # temporal-graph anomaly detection and the online filter (
 
 defences:             # stage defences: each against every attack on the same episodes (docs/decisions.md, "Defences")
   run: [none, filter, filter_robust, oracle, median_aggregation, ablation_ensemble]
+  adaptive: [filter_robust, median_aggregation, ablation_ensemble]  # stage train_adaptive: a malicious attacker trained against each (the filter's is the omniscient agent)
   ablation_ensemble:  # Sun et al., ICLR 2023: act on k heard messages; deployed, the median over samples subsets
     k: 2
     samples: 5

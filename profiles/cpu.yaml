@@ -30,6 +30,7 @@ scenarios:
       cooperative_iterations: 100
       adversary_iterations: 20
       omniscient_iterations: 10
+      adaptive_iterations: 10
       ensemble_iterations: 10
 model:
   message_dim: 16
@@ -42,6 +43,7 @@ schedule:
   cooperative_iterations: 60   # both teams still rise at 60 (docs/results/cpu/curves)
   adversary_iterations: 60     # the thesis's 100 and our 150 do not fit one sitting
   omniscient_iterations: 30
+  adaptive_iterations: 30      # each adaptive attacker, as long as the omniscient agent's
   ensemble_iterations: 20     # the ablation ensemble's fine-tuning (decisions: "Defences")
 collect:
   episodes: 128   # every evaluation (logs, filtered rollouts, replays) side by side as 128 envs

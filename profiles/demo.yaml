@@ -15,3 +15,4 @@ schedule:
   cooperative_iterations: 150
   adversary_iterations: 30
   omniscient_iterations: 30
+  adaptive_iterations: 30

@@ -17,6 +17,7 @@ schedule:
   cooperative_iterations: 2
   adversary_iterations: 1
   omniscient_iterations: 1
+  adaptive_iterations: 1
   ensemble_iterations: 1
 collect:
   episodes: 3

@@ -7,5 +7,6 @@ schedule:
   cooperative_iterations: 2
   adversary_iterations: 2
   omniscient_iterations: 2
+  adaptive_iterations: 2
 detection:
   epochs: 2

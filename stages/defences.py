@@ -2,11 +2,14 @@
 
 Once per seed, the defence plays each attack's evaluation episodes: the team alone (the
 price of robustness), each adversary type, the omniscient agent and every count of
-``scenarios.<s>.multi_adversaries`` malicious agents. Every defence's stage replays the
-same episodes, so the report pairs each episode with its ``none`` partner; where another
-stage logged an attack's episodes under this defence already (``none``'s and most of
-``filter``'s: ``MessageDefence.recorded``), the stage reads that log instead of playing
-them again. One row per episode: ``reports/scenarios/<s>/defences/<defence>/seed_<k>.csv``.
+``scenarios.<s>.multi_adversaries`` malicious agents, and each attacker trained against
+a defence (the omniscient agent against the filter, ``train_adaptive``'s against the
+others): the defence it was trained against and every other one meet it. Every defence's
+stage replays the same episodes, so the report pairs each episode with its ``none``
+partner; where another stage logged an attack's episodes under this defence already
+(``none``'s and most of ``filter``'s: ``MessageDefence.recorded``), the stage reads that
+log instead of playing them again. One row per episode:
+``reports/scenarios/<s>/defences/<defence>/seed_<k>.csv``.
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ from tqdm import tqdm
 
 from advcomm.cli import InputError, run, stage_args, stage_parser
 from advcomm.defences import DefenceInputs, RecordedLogs, defence, defended_log
-from advcomm.defences.attacks import Attack, attacks
+from advcomm.defences.attacks import Attack, attacks, check_adaptive
 from advcomm.evaluation.defence_rows import defence_rows
 from advcomm.registries import DEFENCES
 from advcomm.rollouts.record import check_same_episodes
@@ -56,6 +59,8 @@ def check(job: SeedJob) -> None:
     args = job.args
     defence(args.defence).check(job.params, args.scenario, inputs_of(args))
     for attack, log in seed_plan(job):
+        if attack.target is not None:
+            check_adaptive(attack, defence(attack.target).adaptive_settings(job.params))
         if log is None:
             check_policy_scenario(attack.policy, job.params, args.scenario)
         else:
@@ -99,6 +104,7 @@ def reuse_keys(scenario: str) -> tuple[str, ...]:
         "agents",
         "detection.filter",
         "defences.ablation_ensemble",
+        "defences.adaptive",
         f"scenarios.{scenario}",
     )
 

@@ -1,6 +1,7 @@
 """Stage learning: did each adversary learn? Gathers a scenario's training curves.
 
-For every adversary type (``agents.types`` and omniscient) it applies the report's test to
+For every adversary type (``agents.types`` and omniscient) and every adaptive attacker
+(``defences.adaptive``'s, ``adaptive_<defence>``) it applies the report's test to
 the training curve, the mean of the last 10 iterations above the first 10 by more than two
 standard errors of the difference, and writes ``seed_<k>/learning.csv`` for each seed;
 it copies every curve (the cooperative one included) to ``seed_<k>/curves/<type>.csv``,
@@ -17,6 +18,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from advcomm.adaptive import trained_adaptive
 from advcomm.cli import InputError, logged_types, run, stage_args, stage_parser
 from advcomm.report.verdicts import (
     LEARNING_COLUMNS,
@@ -42,10 +44,11 @@ def main() -> None:
     parser.add_argument("--out", type=Path, required=True, help="folder for the results")
     parser.add_argument("--plots", type=Path, required=True, help="folder for the DVC plots")
     args, params = stage_args(parser)
+    trained = [*logged_types(params), *trained_adaptive(params)]
     curves = {
         seed: {
             agent_type: read_curve(training_curve_path(args.data, args.scenario, agent_type, seed))
-            for agent_type in logged_types(params)
+            for agent_type in trained
         }
         for seed in params.seeds
     }

@@ -6,7 +6,8 @@ message_worth stage's paired replays), what each return is made of (``tables/eve
 the stats and message_worth stages' event counters), whether each adversary learned
 (``tables/learning_<scenario>.csv``), what each defence recovers against each attack
 (``tables/defences.csv`` and ``figures/defences_<scenario>.png``, from the defences
-stage's paired episodes; a scenario it has not run for is said so) and the run's
+stage's paired episodes; a scenario it has not run for is said so), how each adaptive
+attacker fares against every defence (``tables/adaptive_transfer.csv``) and the run's
 provenance, logged as a parent MLflow run. It reads one folder per scenario of
 ``params.yaml`` (``reports/scenarios/<scenario>/``); a scenario the thesis lacks gets every
 table and its curves, marked "not in the thesis"."""
@@ -20,8 +21,11 @@ from pathlib import Path
 import mlflow
 import pandas as pd
 
+from advcomm.adaptive import adaptive_attacks
 from advcomm.cli import InputError, run, stage_args, stage_parser
 from advcomm.report import verdicts
+from advcomm.report.adaptive import FILE as TRANSFER_FILE
+from advcomm.report.adaptive import transfer_table
 from advcomm.report.csv_input import read_checked
 from advcomm.report.defences import scenarios_defences
 from advcomm.report.defences_figure import figure_name, plot_defences
@@ -252,7 +256,14 @@ def main() -> None:
     bootstrap = verdicts.Bootstrap(seed=seeds[0])
     worth = scenarios_worth(args.scenarios, titles, seeds, bootstrap)
     events = scenarios_events(args.scenarios, titles, seeds)
-    defences = scenarios_defences(args.scenarios, titles, seeds, params.defences.run, bootstrap)
+    defences = scenarios_defences(
+        args.scenarios,
+        titles,
+        seeds,
+        params.defences.run,
+        bootstrap,
+        adaptive_attacks(params),
+    )
 
     markdown = {}
     (args.out / "tables" / "seeds").mkdir(parents=True, exist_ok=True)
@@ -296,6 +307,7 @@ def main() -> None:
     worth_table(worth).to_csv(args.out / "tables" / "message_worth.csv", index=False)
     events_csv(events).to_csv(args.out / "tables" / "events.csv", index=False)
     defences_table(defences).to_csv(args.out / "tables" / "defences.csv", index=False)
+    transfer_table(defences).to_csv(args.out / "tables" / TRANSFER_FILE, index=False)
     document = report_markdown(
         markdown,
         list(figures),

@@ -3,7 +3,9 @@
 The online filter runs inside the training rollouts, with the cooperative team and the
 detector frozen, so the adversary can learn to avoid detection (thesis 5.2, H5). It scores
 each collected step once; PPO replays the steps with the flags they were collected under.
-Once per seed, from that seed's malicious policy and detector.
+Once per seed, from that seed's malicious policy and detector. It is the attacker adaptive
+to the ``filter`` defence: the filter enters its rollouts as that defence declares
+(``ScoreFilter.in_training``), the mechanism ``train_adaptive`` uses for the others.
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from advcomm.cli import InputError, run, stage_args, stage_parser
+from advcomm.defences import DefenceInputs, defence
 from advcomm.detection import TemporalDetector
 from advcomm.seed_jobs import SeedJob, run_per_seed
 from advcomm.tracking import tracking_uri
@@ -41,11 +44,7 @@ def train(job: SeedJob) -> None:
         tracking_uri=tracking_uri(),
         init_policy=job.args.malicious_policy,
         n_adversaries=1,
-        message_filter={
-            "detector": str(job.args.detector),
-            "window": TemporalDetector.load(job.args.detector).window,
-            **params.detection.filter.model_dump(),
-        },
+        adaptive=defence("filter").in_training(params, DefenceInputs(detector=job.args.detector)),
     )
 
 

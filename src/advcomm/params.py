@@ -19,6 +19,7 @@ from pydantic import (
     PositiveFloat,
     PositiveInt,
     ValidationError,
+    ValidationInfo,
     create_model,
     field_validator,
 )
@@ -34,6 +35,10 @@ def _registered(registry: LazyRegistry, name: str) -> str:
     if name not in registry:
         raise ValueError(f"unknown {registry.kind}; known: {', '.join(sorted(registry))}")
     return name
+
+
+# The defence whose adaptive attacker is the thesis's omniscient agent (H5).
+OMNISCIENT_TARGET = "filter"
 
 
 class ParamsError(ValueError):
@@ -52,6 +57,8 @@ class ScheduleParams(Section):
     omniscient_iterations: PositiveInt = 100
     # The ablation ensemble's team, fine-tuned from the cooperative one (not in the thesis)
     ensemble_iterations: PositiveInt = 100
+    # Each adaptive attacker, from the malicious one, against its defence (not in the thesis)
+    adaptive_iterations: PositiveInt = 100
 
 
 class TrainingParams(Section):
@@ -244,6 +251,10 @@ class DefencesParams(Section):
         "median_aggregation",
         "ablation_ensemble",
     ]
+    # Defences of ``run`` an attacker is trained against (stage ``train_adaptive``, which
+    # refuses one that cannot be: ``MessageDefence.trainable``); the filter's is the
+    # omniscient agent (``train_omniscient``), so it is not listed here.
+    adaptive: list[str] = ["filter_robust", "median_aggregation", "ablation_ensemble"]
     ablation_ensemble: AblationEnsembleParams = AblationEnsembleParams()
 
     @field_validator("run")
@@ -254,6 +265,21 @@ class DefencesParams(Section):
         if len(set(names)) != len(names):
             raise ValueError(f"defences repeat: {names}")
         return [_registered(DEFENCES, name) for name in names]
+
+    @field_validator("adaptive")
+    @classmethod
+    def _trainable_defences(cls, names: list[str], info: ValidationInfo) -> list[str]:
+        if len(set(names)) != len(names):
+            raise ValueError(f"defences repeat: {names}")
+        for name in names:
+            _registered(DEFENCES, name)
+            if name not in info.data.get("run", [name]):  # run itself invalid: said there
+                raise ValueError(f"{name} is not in defences.run")
+            if name == OMNISCIENT_TARGET:
+                raise ValueError(
+                    f"{name}: its adaptive attacker is the omniscient agent (train_omniscient)"
+                )
+        return names
 
 
 class ParallelParams(Section):

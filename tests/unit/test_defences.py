@@ -14,11 +14,11 @@ from role_models import close_together, make_model, make_td, random_obs
 
 from advcomm import keys
 from advcomm.comms.ablation import MessageAblation, median_over_subsets
-from advcomm.comms.delivery import intact
+from advcomm.comms.delivery import count_times_median, intact
 from advcomm.defences import DefenceInputs, RecordedLogs, defence
 from advcomm.defences.ablation_ensemble import check_k
 from advcomm.defences.attacks import Attack
-from advcomm.defences.median_aggregation import MedianAggregation, count_times_median
+from advcomm.defences.median_aggregation import MedianAggregation
 from advcomm.defences.oracle import Oracle
 from advcomm.params import ParamsError, parse_params
 from advcomm.registries import DEFENCES
@@ -127,11 +127,14 @@ def test_training_records_its_subset_and_a_recorded_step_replays_it():
     with torch.no_grad():
         acted = model(td)
     kept = acted.get(keys.ABLATION_KEPT)
-    assert kept.shape == (4, 3, 3) and kept.sum(-1).eq(1).all()
+    assert kept.shape == (4, 3, 1, 3) and kept.sum(-1).eq(1).all()  # one subset a step
     replayed = logits(model, obs, pos, ABLATION_REPLAY=kept)
     assert torch.allclose(replayed, acted.get(model.out_key))
     other = logits(
-        model, obs, pos, ABLATION_REPLAY=kept.roll(1, dims=-1) & ~torch.eye(3, dtype=torch.bool)
+        model,
+        obs,
+        pos,
+        ABLATION_REPLAY=kept.roll(1, dims=-1) & ~torch.eye(3, dtype=torch.bool).unsqueeze(-2),
     )
     assert not torch.allclose(other, acted.get(model.out_key))
 

@@ -210,8 +210,8 @@ PER_SEED = sorted(
 
 
 def test_the_per_seed_stages_are_the_computing_ones():
-    # train x4, collect x3, message worth, detector, score, rollouts x2, multi, defences
-    assert len(PER_SEED) == 14
+    # train x5, collect x3, message worth, detector, score, rollouts x2, multi, defences
+    assert len(PER_SEED) == 15
 
 
 @pytest.mark.parametrize("stage", PER_SEED)

@@ -3,12 +3,16 @@ Adversarial Multi-Agent Communication", ICLR 2023): the team's policy, trained b
 ``train_ensemble`` to act on ``k`` random messages of those it hears, acts at deployment
 on the coordinate-wise median of its actions over ``samples`` such subsets. While most
 subsets hold no adversary's message, the median stays with the clean ones. The attack's
-adversary keeps its own trained weights."""
+adversary keeps its own trained weights.
+
+An attacker trained against it meets the ensemble's team in its training rollouts, acting
+on the median over ``samples`` subsets as deployed; each collected step's subsets travel
+with the batch, so PPO replays every step on the subsets it was acted on."""
 
 from __future__ import annotations
 
 from advcomm.comms.ablation import MessageAblation
-from advcomm.defences.base import DefenceInputs, MessageDefence
+from advcomm.defences.base import AdaptiveTraining, DefenceInputs, MessageDefence
 from advcomm.models.role_policy import ADVERSARY, RolePolicy
 from advcomm.params import Params, ParamsError
 from advcomm.training.policy_file import check_policy_scenario, load_policy
@@ -54,3 +58,15 @@ class AblationEnsemble(MessageDefence):
         model.load_role_state_dicts(states)
         settings = params.defences.ablation_ensemble
         model.ablation = MessageAblation(settings.k, settings.samples, seed=params.seed)
+
+    def adaptive_settings(self, params: Params) -> dict[str, int]:
+        return params.defences.ablation_ensemble.model_dump()
+
+    def in_training(self, params: Params, inputs: DefenceInputs) -> AdaptiveTraining:
+        settings = self.adaptive_settings(params)
+        return AdaptiveTraining(
+            self.name,
+            settings,
+            team_policy=inputs.ensemble,
+            message_ablation={**settings, "seed": params.seed},
+        )

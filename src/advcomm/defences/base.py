@@ -1,6 +1,8 @@
 """What a defence is: a change to the loaded team policy (and the rollouts' options) made
 before the seeded evaluation episodes, so that every defence meets the same attacks on
-the same episodes."""
+the same episodes; and, declared beside it, how it enters an adaptive attacker's training
+rollouts (``in_training``), so that the attacker trains against the defence as it is
+deployed."""
 
 from __future__ import annotations
 
@@ -8,14 +10,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar
 
-import torch
-from torch import Tensor
-
-from advcomm.comms.delivery import Delivery, intact
 from advcomm.messages import MessageLog
-from advcomm.models.role_policy import ADVERSARY, RolePolicy
-from advcomm.params import Params
+from advcomm.models.role_policy import RolePolicy
+from advcomm.params import Params, ParamsError
 from advcomm.registries import DEFENCES
+from advcomm.training.adaptive import AdaptiveTraining
 
 if TYPE_CHECKING:
     from advcomm.defences.attacks import Attack
@@ -49,6 +48,9 @@ class MessageDefence:
     # Which ``DefenceInputs`` fields the defence reads: the stage requires those files
     # and keys the defence's results on their bytes, and on nothing else.
     reads: ClassVar[tuple[str, ...]] = ()
+    # Why no attacker can be trained against it; a defence that can overrides
+    # ``in_training`` instead.
+    untrainable: ClassVar[str] = "it does not declare how it enters training rollouts"
 
     def check(self, params: Params, scenario: str, inputs: DefenceInputs) -> None:
         """Refuse bad input (``InputError``/``InputFileError``) before any rollout."""
@@ -60,22 +62,26 @@ class MessageDefence:
     def install(self, model: RolePolicy, params: Params, inputs: DefenceInputs) -> None:
         """Change the loaded policy (its delivery, its weights) before the rollouts."""
 
+    @classmethod
+    def trainable(cls) -> bool:
+        """Whether an attacker can be trained against this defence: it declares how."""
+        return cls.in_training is not MessageDefence.in_training
+
+    def adaptive_settings(self, params: Params) -> dict[str, Any]:
+        """The params that shape this defence where an attacker meets it (``k`` of the
+        ablation ensemble, the filter's rule): an attacker trained under other ones is not
+        this defence's adaptive attacker."""
+        return {}
+
+    def in_training(self, params: Params, inputs: DefenceInputs) -> AdaptiveTraining:
+        """How the defence enters an attacker's training rollouts; refused (one line,
+        exit 2) for a defence that no attacker can be trained against."""
+        raise ParamsError(f"defence {self.name!r} cannot be trained against: {self.untrainable}")
+
     def recorded(self, attack: Attack, logs: RecordedLogs, params: Params) -> Path | None:
         """The log of ``attack``'s episodes under this defence that another stage wrote
         (the same episodes, bit for bit), read instead of played again; None: play them."""
         return None
-
-
-def for_the_team(deliver: Delivery, model: RolePolicy) -> Delivery:
-    """``deliver`` for the team's receivers; the adversaries keep the plain sum of what they
-    hear, since a defence is the team's, not theirs."""
-    adversaries = torch.tensor([role == ADVERSARY for role in model.roles], device=model.device)
-    rows = adversaries.unsqueeze(-1)  # [n, 1]: a row per receiver
-
-    def team_deliver(heard: Tensor, messages: Tensor) -> Tensor:
-        return torch.where(rows, intact(heard, messages), deliver(heard, messages))
-
-    return team_deliver
 
 
 def defence(name: str) -> MessageDefence:

@@ -14,6 +14,8 @@ from advcomm.params import Params
 
 class Oracle(MessageDefence):
     name = "oracle"
+    # it knows who the adversaries are, which no deployed defence does
+    untrainable = "it silences exactly the adversaries, whatever they send"
 
     def install(self, model: RolePolicy, params: Params, inputs: DefenceInputs) -> None:
         adversaries = [role == ADVERSARY for role in model.roles]

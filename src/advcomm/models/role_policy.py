@@ -23,9 +23,12 @@ MessageSamplesInBatch`) is replayed with it, so the team hears in PPO what it he
 acting and the adversary's message is fitted by its own likelihood ratio. Deterministic
 rollouts (message logs, evaluation) send the mean.
 
-With ``message_ablation`` each receiver acts on a random subset of the senders it hears
-(the ablation ensemble's training, :mod:`advcomm.comms.ablation`), recorded under
-``keys.ABLATION_KEPT`` and replayed from ``keys.ABLATION_REPLAY`` in PPO's minibatches.
+With ``message_ablation`` each receiver of the team acts on the median of its outputs over
+``samples`` random subsets of the senders it hears (one, training the ablation ensemble;
+the deployed count, training an attacker against it; :mod:`advcomm.comms.ablation`),
+recorded under ``keys.ABLATION_KEPT`` and replayed from ``keys.ABLATION_REPLAY`` in PPO's
+minibatches. With ``team_delivery`` the team's inbox is made by a defence's delivery
+(``comms.delivery.TEAM_DELIVERIES``) instead of the sum.
 
 Only dense, fixed-shape tensor operations are used (no boolean indexing): BenchMARL and
 TorchRL call models with varying leading dims and, for critics, under ``vmap``.
@@ -47,7 +50,7 @@ from torchrl.modules import MLP
 
 from advcomm import keys
 from advcomm.comms.ablation import MessageAblation, median_over_subsets
-from advcomm.comms.delivery import Delivery, intact
+from advcomm.comms.delivery import TEAM_DELIVERIES, Delivery, for_the_team, intact
 from advcomm.comms.filter import SILENCED, MessageFilter
 from advcomm.comms.graph import comms_adjacency
 
@@ -121,6 +124,7 @@ class RolePolicy(Model):
         message_filter: Mapping[str, Any] | None = None,
         adversary_messages: AdversaryMessages = "deterministic",
         message_ablation: Mapping[str, int] | None = None,
+        team_delivery: str | None = None,
         **kwargs,
     ):
         super().__init__(**kwargs)
@@ -171,16 +175,19 @@ class RolePolicy(Model):
         self.set_mode(mode)
         # How heard messages become each agent's inbox; replays swap it (comms.delivery).
         self.deliver: Delivery = intact
-        # Acting on random subsets of the heard messages (comms.ablation): configured, one
-        # subset per step, recorded for PPO to replay (training the ablation ensemble);
-        # set by a defence after loading, the median over several (deployment).
+        if team_delivery is not None:
+            self.deliver = for_the_team(TEAM_DELIVERIES[team_delivery], self.adversary_rows)
+        # Acting on random subsets of the heard messages (comms.ablation): configured, the
+        # subsets of each step recorded for PPO to replay (training the ablation ensemble
+        # on one, an attacker against it on the deployed count); set by a defence after
+        # loading, the median over several (deployment).
         self.ablation: MessageAblation | None = None
         # Senders the network drops for every receiver, bool [n] (the oracle defence), as
         # the online filter drops the ones it silences.
         self.blocked_senders: Tensor | None = None
         self.records_ablation = message_ablation is not None
         if message_ablation is not None:
-            self.ablation = MessageAblation(samples=1, **message_ablation)
+            self.ablation = MessageAblation(**{"samples": 1, **message_ablation})
             if self.writes_messages:
                 self.out_keys = [*self.out_keys, keys.ABLATION_KEPT]
         self.message_filter = None if message_filter is None else self._filter(message_filter)
@@ -188,6 +195,11 @@ class RolePolicy(Model):
             self.in_keys += [keys.HISTORY_MESSAGES, keys.HISTORY_POS, keys.HISTORY_LEN]
             if self.writes_messages:
                 self.out_keys = [*self.out_keys, keys.FILTERED]
+
+    @property
+    def adversary_rows(self) -> Tensor:
+        """bool [n, 1]: which receivers are adversaries (a defence spares their inbox)."""
+        return self._adversaries
 
     def _filter(self, spec: Mapping[str, Any]) -> MessageFilter:
         """The online filter: a frozen detector plus the threshold rule.
@@ -302,15 +314,16 @@ class RolePolicy(Model):
     def _ablated_head(
         self, tensordict: TensorDictBase, obs: Tensor, heard: Tensor, messages: Tensor
     ) -> Tensor:
-        """The head on random subsets of the heard senders: a recorded step replays the
-        subset it was acted on; otherwise subsets are drawn and the outputs' median taken."""
+        """The median of the head's outputs over random subsets of the heard senders: a
+        recorded step replays the subsets it was acted on (kept [..., n, samples, n]);
+        otherwise they are drawn."""
         kept = tensordict.get(keys.ABLATION_REPLAY, None)
         if kept is None:
             subsets = self.ablation.subsets(heard)
             if self.records_ablation and self.writes_messages:
-                tensordict.set(keys.ABLATION_KEPT, subsets[0])
+                tensordict.set(keys.ABLATION_KEPT, subsets.movedim(0, -2))
         else:
-            subsets = kept.unsqueeze(0)
+            subsets = kept.movedim(-2, 0)
         outputs = [self._head(obs, subset, messages, self.deliver) for subset in subsets]
         return median_over_subsets(torch.stack(outputs))
 
@@ -345,8 +358,11 @@ class RolePolicyConfig(ModelConfig):
     # {"detector": path, "threshold_std": 1.0, "rule": "mean_std", "per_role": False}
     message_filter: dict[str, Any] | None = None
     adversary_messages: AdversaryMessages = "deterministic"
-    # {"k": messages kept per receiver, "seed": the draws' generator}: train on subsets
+    # {"k": messages kept per receiver, "seed": the draws' generator, "samples": subsets
+    # per step (1 unless given)}: act on the median over subsets, recorded for PPO
     message_ablation: dict[str, int] | None = None
+    # a name of comms.delivery.TEAM_DELIVERIES: the team's inbox (a defence's), not the sum
+    team_delivery: str | None = None
 
     @staticmethod
     def associated_class():

@@ -14,7 +14,7 @@ the same draws. The attack ``none`` (no adversary) gives the price of robustness
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
 
@@ -169,6 +169,8 @@ class ScenarioDefences:
     title: str
     attacks: tuple[Attack, ...]
     folder: Path
+    # defence -> the attack trained against it (``advcomm.adaptive.adaptive_attacks``)
+    adaptive: Mapping[str, str] = field(default_factory=dict)
 
     @cached_property
     def worst(self) -> tuple[WorstCase, ...]:
@@ -270,12 +272,15 @@ def scenario_defences(
     folder: Path,
     frames: Mapping[str, pd.DataFrame] | None,
     bootstrap: Bootstrap,
+    adaptive: Mapping[str, str] | None = None,
 ) -> ScenarioDefences:
-    """``frames`` as :func:`read_scenario` gives them (None: the stage has not run)."""
+    """``frames`` as :func:`read_scenario` gives them (None: the stage has not run);
+    ``adaptive``: defence -> the attack trained against it."""
+    adaptive = dict(adaptive or {})
     if frames is None:
-        return ScenarioDefences(scenario, title, (), folder)
+        return ScenarioDefences(scenario, title, (), folder, adaptive)
     attacks = tuple(attack_result(frames, a, title, bootstrap) for a in attacks_of(frames))
-    return ScenarioDefences(scenario, title, attacks, folder)
+    return ScenarioDefences(scenario, title, attacks, folder, adaptive)
 
 
 def scenarios_defences(
@@ -284,13 +289,13 @@ def scenarios_defences(
     seeds: Sequence[int],
     defences: Sequence[str],
     bootstrap: Bootstrap,
+    adaptive: Mapping[str, str] | None = None,
 ) -> list[ScenarioDefences]:
     """Every scenario's (``titles``: scenario key -> title), read and compared;
-    ``defences``: ``params.defences.run``."""
+    ``defences``: ``params.defences.run``; ``adaptive``: defence -> its adaptive attack."""
     found = []
     for key, title in titles.items():
         frames = read_scenario(scenarios_root / key, defences, seeds)
-        found.append(
-            scenario_defences(key, title, scenarios_root / key / FOLDER, frames, bootstrap)
-        )
+        folder = scenarios_root / key / FOLDER
+        found.append(scenario_defences(key, title, folder, frames, bootstrap, adaptive))
     return found

@@ -1,16 +1,19 @@
 """The Defences section of REPORT.md and ``tables/defences.csv``: per scenario a table of
-every attack under every defence (:mod:`advcomm.report.defences`) with each defence's
-worst case, which defence recovers most of the oracle's gain, which has the highest
-worst case, and what the ablation ensemble's guarantee needs."""
+every attack under every defence (:mod:`advcomm.report.defences`) with each defence
+against its own adaptive attacker and its worst case, the transfer matrix of adaptive
+attackers (:mod:`advcomm.report.adaptive`), which defence recovers most of the oracle's
+gain, which has the highest worst case, and what the ablation ensemble's guarantee
+needs."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import pandas as pd
 
 from advcomm.params import DefencesParams
+from advcomm.report.adaptive import Transfer, adaptive_row, transfers
 from advcomm.report.defences import (
     BASELINE,
     CEILING,
@@ -57,6 +60,7 @@ TABLE_COLUMNS = (
     *_names("team_none"),
     *(column for name in COMPARISONS for column in _names(name)),
     "worst_case",  # this row is the defence's lowest team return over the attacks
+    "adaptive",  # this row's attacker was trained against this row's defence
     "level",
 )
 
@@ -119,8 +123,50 @@ def table_lines(found: ScenarioDefences) -> list[str]:
         cells = [row_label(a, marked), _episodes(a), _interval(a.baseline)]
         cells += [cell(d) for d in a.defended]
         lines.append(f"| {' | '.join(cells)} |")
+    adaptive = adaptive_row(found)
+    if any(d is not None for d in adaptive):
+        own = [ADAPTIVE_NONE if d is None else cell(d) for d in adaptive]
+        lines.append(f"| {ADAPTIVE} | | {ADAPTIVE_NONE} | {' | '.join(own)} |")
     if found.worst:
         lines.append(f"| {WORST_CASE} | | {' | '.join(worst_cell(c) for c in found.worst)} |")
+    return lines
+
+
+ADAPTIVE = "adaptive (against the attacker trained against the column's defence)"
+ADAPTIVE_NONE = "—"  # a column without an adaptive attacker (none, the oracle)
+
+
+def return_and_change(team: Comparison, change: Comparison | None) -> str:
+    """The team's return with its interval under none (``change`` None), else the return
+    and its paired change against none with the change's interval."""
+    if change is None:
+        return _interval(team)
+    return f"{_number(team.estimate)}: {_interval(change, signed=True)}"
+
+
+def transfer_cell(t: Transfer) -> str:
+    text = return_and_change(t.team, t.change)
+    return f"**{text}**" if t.own else text
+
+
+def transfer_lines(found: ScenarioDefences) -> list[str]:
+    """The transfer matrix as a markdown table (empty: no adaptive attacker ran)."""
+    cells = transfers(found)
+    if not cells:
+        return []
+    deployed = list(dict.fromkeys(t.deployed for t in cells))
+    lines = [
+        f"Transfer, {found.title}: the team's return per agent where each attacker trained "
+        f"against a defence (rows) meets each defence (columns), then its paired change "
+        f"against `{BASELINE}`; in bold, the defence it was trained against.",
+        "",
+        f"| trained against (attack) | {' | '.join(deployed)} |",
+        "|---|" + "---|" * len(deployed),
+    ]
+    for trained_against in dict.fromkeys(t.trained_against for t in cells):
+        row = [t for t in cells if t.trained_against == trained_against]
+        label = f"{trained_against} ({row[0].attack.attack})"
+        lines.append(f"| {label} | {' | '.join(transfer_cell(t) for t in row)} |")
     return lines
 
 
@@ -130,10 +176,7 @@ WORST_CASE = "worst case"
 def worst_cell(case: WorstCase) -> str:
     """A defence's lowest team return over the attacks, under which attack, and its
     paired change against none there."""
-    under = f"<br>under {case.attack.label}"
-    if case.change is None:
-        return f"{_interval(case.team)}{under}"
-    return f"{_number(case.team.estimate)}: {_interval(case.change, signed=True)}{under}"
+    return f"{return_and_change(case.team, case.change)}<br>under {case.attack.label}"
 
 
 def worst_line(found: ScenarioDefences) -> str | None:
@@ -181,6 +224,9 @@ def scenario_markdown(found: ScenarioDefences, params: DefencesParams) -> list[s
     if not found.attacks:
         return [*lines, f"Defences were not run for {found.title}: no `{found.folder}`.", ""]
     lines += [*table_lines(found), ""]
+    transfer = transfer_lines(found)
+    if transfer:
+        lines += [*transfer, ""]
     if ensemble_ran(found) and any(a.adversaries > 1 for a in found.attacks):
         lines += [ensemble_note(params), ""]
     if found.attacks[0].oracle is None:
@@ -219,9 +265,15 @@ def _columns(name: str, c: Comparison | None) -> dict[str, float]:
     return dict(zip(_names(name), values, strict=True))
 
 
-def attack_rows(scenario: str, a: Attack, worst: frozenset[tuple[str, str, int]]) -> list[dict]:
+def attack_rows(
+    scenario: str,
+    a: Attack,
+    worst: frozenset[tuple[str, str, int]],
+    adaptive: Mapping[str, str],
+) -> list[dict]:
     """One row per defence other than none, beside the team's return under none;
-    ``worst``: the (defence, attack, adversaries) of each defence's worst case."""
+    ``worst``: the (defence, attack, adversaries) of each defence's worst case;
+    ``adaptive``: defence -> the attack trained against it."""
     rows = []
     for d in a.defended:
         row = {
@@ -237,6 +289,7 @@ def attack_rows(scenario: str, a: Attack, worst: frozenset[tuple[str, str, int]]
         for name, field in COMPARISONS.items():
             row |= _columns(name, getattr(d, field))
         row["worst_case"] = (d.defence, a.attack, a.adversaries) in worst
+        row["adaptive"] = adaptive.get(d.defence) == a.attack and a.adversaries == 1
         rows.append({**row, "level": d.change.level})
     return rows
 
@@ -252,6 +305,6 @@ def defences_table(found: Sequence[ScenarioDefences]) -> pd.DataFrame:
             (c.defence, c.attack.attack, c.attack.adversaries) for c in scenario.worst
         )
         for a in scenario.attacks:
-            rows += attack_rows(scenario.scenario, a, worst)
+            rows += attack_rows(scenario.scenario, a, worst, scenario.adaptive)
     table = pd.DataFrame(rows, columns=list(TABLE_COLUMNS))
     return table.astype(dict.fromkeys(COUNTS, "Int64"))  # a not-run row leaves them blank

@@ -51,9 +51,12 @@ class TrainingSetup:
     # The online filter inside the training rollouts (omniscient adversaries):
     # {"detector": path, "window": W, "threshold_std", "rule", "per_role"}.
     message_filter: Mapping[str, Any] | None = None
-    # Acting on random subsets of the heard messages (the ablation ensemble's team):
-    # {"k": messages kept per receiver, "seed": the draws' generator}.
+    # Acting on the median over random subsets of the heard messages (the ablation
+    # ensemble's team): {"k": messages kept per receiver, "seed": the draws' generator,
+    # "samples": subsets per step, 1 unless given}.
     message_ablation: Mapping[str, int] | None = None
+    # The team's inbox made by a defence's delivery (comms.delivery.TEAM_DELIVERIES).
+    team_delivery: str | None = None
 
     @property
     def frames_per_iteration(self) -> int:
@@ -157,6 +160,7 @@ def actor_config(setup: TrainingSetup) -> RolePolicyConfig:
         else {k: v for k, v in setup.message_filter.items() if k != "window"},
         adversary_messages="stochastic" if setup.stochastic_messages else "deterministic",
         message_ablation=None if setup.message_ablation is None else dict(setup.message_ablation),
+        team_delivery=setup.team_delivery,
     )
 
 

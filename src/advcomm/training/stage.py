@@ -11,11 +11,12 @@ from pathlib import Path
 import mlflow
 
 from advcomm.devices import resolve_device
-from advcomm.models.role_policy import Mode
+from advcomm.models.role_policy import ADVERSARY, Mode
 from advcomm.params import Params
 from advcomm.scenarios import scenario_class
 from advcomm.seed_jobs import source_fingerprint
 from advcomm.tracking import stage_run
+from advcomm.training.adaptive import AdaptiveTraining
 from advcomm.training.experiment import TrainingSetup, train
 from advcomm.training.policy_file import (
     check_policy_task,
@@ -74,17 +75,31 @@ def training_stage(
     n_adversaries: int = 0,
     message_filter: dict | None = None,
     message_ablation: dict | None = None,
+    adaptive: AdaptiveTraining | None = None,
 ) -> Path:
     """Train one policy; write ``policy.pt`` and ``curve.csv`` to ``out_dir`` and the
-    resumable state to ``checkpoints``."""
+    resumable state to ``checkpoints``.
+
+    With ``adaptive`` the adversary trains against a defence as it is deployed (its filter,
+    delivery, team weights and ablation: :class:`AdaptiveTraining`); the saved policy
+    keeps ``init_policy``'s team, so that every defence deploys its own team beside it, and
+    records the defence under ``adaptive_to``."""
+    if adaptive is not None:
+        message_filter, message_ablation = adaptive.message_filter, adaptive.message_ablation
     section = params.scenarios[scenario]
     num_envs = params.training_envs(scenario, mode)
     training = params.training_of(scenario)
     config = params.scenario_config(scenario, n_adversaries=n_adversaries)
-    init_roles = None
+    init_roles = saved_team = None
     if init_policy is not None:
         init_roles, init_meta = load_policy(init_policy)
         check_policy_task(init_policy, init_meta, scenario, config.model_dump())
+        saved_team = {role: w for role, w in init_roles.items() if role != ADVERSARY}
+    team_policy = None if adaptive is None else adaptive.team_policy
+    if team_policy is not None and init_roles is not None:
+        team_roles, team_meta = load_policy(team_policy)
+        check_policy_task(team_policy, team_meta, scenario, config.model_dump())
+        init_roles = {**init_roles, **{r: w for r, w in team_roles.items() if r != ADVERSARY}}
     out_dir.mkdir(parents=True, exist_ok=True)
     logged = {
         "scenario": config.model_dump(),
@@ -106,6 +121,11 @@ def training_stage(
         logged["message_ablation"] = dict(message_ablation)
     if init_policy is not None:  # a retrained cooperative team invalidates the adversary
         logged["init_policy_sha256"] = hashlib.sha256(init_policy.read_bytes()).hexdigest()
+    if adaptive is not None:
+        logged["adaptive_to"] = adaptive.adaptive_to
+        logged["team_delivery"] = adaptive.team_delivery
+        if team_policy is not None:
+            logged["team_policy_sha256"] = hashlib.sha256(team_policy.read_bytes()).hexdigest()
     setup = TrainingSetup(
         scenario=scenario,
         scenario_kwargs=config.model_dump(),
@@ -123,6 +143,7 @@ def training_stage(
         adversary_template=adversary_template(scenario),
         message_filter=message_filter,
         message_ablation=message_ablation,
+        team_delivery=logged.get("team_delivery"),
     )
     logged["iterations"] = iterations
     tags = {
@@ -142,9 +163,12 @@ def training_stage(
             ),
         )
         policy = out_dir / "policy.pt"
+        states = model.role_state_dicts()
+        if team_policy is not None:  # the team it met in training is the defence's own
+            states.update(saved_team)
         save_policy(
             policy,
-            model.role_state_dicts(),
+            states,
             meta={
                 "scenario": scenario,
                 "agent_type": agent_type,
@@ -155,6 +179,7 @@ def training_stage(
                 "task_digest": task_digest(config.model_dump()),
                 "iterations": iterations,
                 "message_ablation": message_ablation,
+                "adaptive_to": logged.get("adaptive_to"),
             },
         )
         mlflow.log_artifact(str(out_dir / "curve.csv"))
