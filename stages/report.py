@@ -21,7 +21,7 @@ from pathlib import Path
 import mlflow
 import pandas as pd
 
-from advcomm.adaptive import adaptive_attacks
+from advcomm.adaptive import OMNISCIENT, adaptive_attacks, trained_adaptive
 from advcomm.cli import InputError, run, stage_args, stage_parser
 from advcomm.report import verdicts
 from advcomm.report.adaptive import FILE as TRANSFER_FILE
@@ -190,11 +190,12 @@ def scenario_verdicts(
 def adversary_learning(
     scenarios_root: Path, scenarios: list[str], agent_types: list[str], seeds: list[int]
 ) -> dict[str, list[verdicts.Learning]]:
-    """Scenario -> whether each adversary type's training curve rose, for every seed."""
+    """Scenario -> whether each adversary type's (``agent_types``: the trained types, the
+    omniscient agent and the adaptive attackers) training curve rose, for every seed."""
     found = {}
     for scenario in scenarios:
         results = []
-        for agent_type in [*agent_types, "omniscient"]:
+        for agent_type in agent_types:
             for seed in seeds:
                 path = curve_path(scenarios_root, scenario, agent_type, seed)
                 try:
@@ -252,7 +253,8 @@ def main() -> None:
     tables = report_tables(scenarios)
     by_seed = seed_tables(args.scenarios, tables, seeds)
     episodes = episode_tables(args.scenarios, scenarios, seeds)
-    learning = adversary_learning(args.scenarios, scenarios, params.agents.types, seeds)
+    learners = [*params.agents.types, OMNISCIENT, *trained_adaptive(params)]
+    learning = adversary_learning(args.scenarios, scenarios, learners, seeds)
     bootstrap = verdicts.Bootstrap(seed=seeds[0])
     worth = scenarios_worth(args.scenarios, titles, seeds, bootstrap)
     events = scenarios_events(args.scenarios, titles, seeds)

@@ -44,13 +44,14 @@ if [ "$mode" = status ]; then
   echo "$dest: commit $(git log -1 --format='%h (%s)')"
   echo "$count sitting(s) so far, $(( wall / 3600 )) h $(( wall % 3600 / 60 )) min of dvc repro; $state (last seen $(date -u -d "@$seen" '+%Y-%m-%d %H:%M UTC'))"
   echo "training curves written since the last sitting began (last iteration of the schedule's):"
-  # data/<scenario>/<coop | adv/<type> | ensemble>/...: its count, the scenario's own if any
+  # data/<scenario>/<coop | adv/<type> | adv/adaptive_<defence> | ensemble>/...: its count, the scenario's own if any
   find data -name curve.csv -newermt "@$start" | sort | python -c 'import sys, yaml
 params = yaml.safe_load(open("params.yaml"))
 for curve in sys.stdin.read().split():
     parts = curve.split("/")
     count = {"coop": "cooperative", "ensemble": "ensemble"}.get(parts[2], "adversary")
     count = "omniscient" if parts[2:4] == ["adv", "omniscient"] else count
+    count = "adaptive" if parts[2] == "adv" and parts[3].startswith("adaptive_") else count
     own = params.get("scenarios", {}).get(parts[1], {}).get("schedule", {})
     key = f"{count}_iterations"
     of = own.get(key) or params.get("schedule", {}).get(key, "?")  # null: the schedule count

@@ -136,6 +136,7 @@ def extended_copy(scratch_copy, tmp_path_factory, ray_cluster) -> Path:
     params["scenarios"] = {SCENARIO: {**section, "num_envs": 2, "max_steps": 16}}
     params["detection"].update(detector="norm", options={})
     params["defences"]["run"] = DEFENCES
+    params["defences"]["adaptive"] = []  # norm_clip keeps the default: not trainable against
     params["agents"]["types"] = TYPES
     params |= {"seeds": SEEDS, "parallel": {"workers": 2, "address": ray_cluster}}
     (dest / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))

@@ -13,6 +13,7 @@ from pathlib import Path
 import mlflow
 import pandas as pd
 import pytest
+import torch
 import yaml
 
 from advcomm.report.thesis_numbering import THESIS_TABLES
@@ -86,8 +87,9 @@ def test_one_finished_mlflow_run_per_stage_execution(smoke_copy):
     seed_runs = [r for r in runs if "dvc_stage" not in r.data.tags]
     assert all(r.info.run_name.endswith("/seed_0") for r in seed_runs)
     trained = [r for r in seed_runs if r.data.tags["stage"].startswith("train_")]
-    # per scenario: cooperative, four adversary types, omniscient, detector, ensemble
-    assert len(trained) == 2 * (1 + 4 + 1 + 1 + 1)
+    # per scenario: cooperative, four adversary types, omniscient, detector, ensemble and
+    # three adaptive attackers
+    assert len(trained) == 2 * (1 + 4 + 1 + 1 + 1 + 3)
     for run in trained:  # the stage's own params and metrics land in its seed's run
         assert run.data.params and run.data.metrics, run.info.run_name
         assert run.data.tags["seed"] == "0", run.info.run_name
@@ -304,6 +306,7 @@ def test_every_defence_met_every_attack_on_the_same_episodes(smoke_copy):
         played = {d: pd.read_csv(folder / d / "seed_0.csv") for d in defences}
         attacks = {("none", 0), *((t, 1) for t in [*params["agents"]["types"], "omniscient"])}
         attacks |= {("malicious", k) for k in section["multi_adversaries"]}
+        attacks |= {(f"adaptive_{d}", 1) for d in params["defences"]["adaptive"]}
         for frame in played.values():
             assert set(zip(frame.attack, frame.adversaries, strict=True)) == attacks
             assert (frame.groupby(["attack", "adversaries"]).size() == episodes).all()
@@ -324,6 +327,49 @@ def test_every_defence_met_every_attack_on_the_same_episodes(smoke_copy):
         if r.data.tags.get("dvc_stage", "").startswith("defences@")
     }
     assert tagged == {(f"defences@{s}-{d}", d) for s in params["scenarios"] for d in defences}
+
+
+def test_every_trainable_defence_has_its_adaptive_stage_and_row(smoke_copy):
+    """Each defence an attacker can be trained against: its stage (the filter's is
+    train_omniscient), an attacker that keeps the malicious policy's team and records what
+    it was trained against, the Defences table's adaptive row, the transfer matrix and
+    the learning table's entry."""
+    from advcomm.adaptive import adaptive_attacks
+    from advcomm.defences import defence
+    from advcomm.params import parse_params
+    from advcomm.training.policy_file import load_policy
+
+    params = parse_params(yaml.safe_load((smoke_copy / "params.yaml").read_text()))
+    stages = yaml.safe_load((smoke_copy / "dvc.lock").read_text())["stages"]
+    by_defence = adaptive_attacks(params)
+    trainable = [d for d in params.defences.run if type(defence(d)).trainable()]
+    assert list(by_defence) == trainable and len(trainable) == 4
+    table = pd.read_csv(smoke_copy / "reports" / "tables" / "defences.csv")
+    transfer = pd.read_csv(smoke_copy / "reports" / "tables" / "adaptive_transfer.csv")
+    report = (smoke_copy / "reports" / "REPORT.md").read_text()
+    for scenario in params.scenarios:
+        data = smoke_copy / "data" / scenario / "adv"
+        malicious, _ = load_policy(data / "malicious" / "seed_0" / "policy.pt")
+        for target, attack in by_defence.items():
+            stage = "train_omniscient" if attack == "omniscient" else "train_adaptive"
+            name = f"{stage}@{scenario}" + ("" if attack == "omniscient" else f"-{target}")
+            assert name in stages
+            roles, meta = load_policy(data / attack / "seed_0" / "policy.pt")
+            assert meta["adaptive_to"]["defence"] == target
+            for role, weights in malicious.items():
+                if role != "adversary":  # the team it is deployed beside is every defence's
+                    assert all(torch.equal(weights[k], roles[role][k]) for k in weights)
+            own = table[(table.scenario == scenario) & (table.defence == target) & table.adaptive]
+            assert list(own.attack) == [attack]
+            met = transfer[(transfer.scenario == scenario) & (transfer.trained_against == target)]
+            assert set(met.deployed) == set(params.defences.run)
+            assert list(met[met.own].deployed) == [target]
+        learning = pd.read_csv(
+            smoke_copy / "reports/scenarios" / scenario / "learning/seed_0/learning.csv"
+        )
+        assert set(by_defence.values()) <= set(learning.agent_type)
+    assert report.count("| adaptive (against the attacker trained against") == 2
+    assert report.count("Transfer, ") == 2
 
 
 @pytest.mark.parametrize("name", ["none", "filter"])

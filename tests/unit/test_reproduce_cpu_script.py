@@ -131,7 +131,8 @@ def test_status_reports_the_sittings_and_the_curves_being_written(tmp_path: Path
     done.parent.mkdir(parents=True)
     done.write_text("iteration,frames\n1,8000\n")
     os.utime(done, (1500, 1500))  # finished in the sitting before
-    for written in ("vip/adv/malicious", "discovery/adv/malicious", "vip/ensemble"):
+    written_now = ("vip/adv/malicious", "discovery/adv/malicious", "vip/ensemble")
+    for written in (*written_now, "discovery/adv/adaptive_median_aggregation"):
         curve_of = dest / "data" / written / "curve.csv"
         curve_of.parent.mkdir(parents=True)
         curve_of.write_text("iteration,frames\n1,8000\n")
@@ -139,7 +140,7 @@ def test_status_reports_the_sittings_and_the_curves_being_written(tmp_path: Path
     with (dest / "params.yaml").open("a") as params:
         params.write(
             "schedule: {cooperative_iterations: 120, adversary_iterations: 150,"
-            " ensemble_iterations: 30}\n"
+            " ensemble_iterations: 30, adaptive_iterations: 40}\n"
             "scenarios: {vip: {schedule: {adversary_iterations: 20}},"
             " discovery: {schedule: {adversary_iterations: null}}}\n"
         )
@@ -157,6 +158,7 @@ def test_status_reports_the_sittings_and_the_curves_being_written(tmp_path: Path
     assert "data/vip/adv/malicious/curve.csv: 1 of 20" in status.stdout  # the scenario's own
     assert "data/discovery/adv/malicious/curve.csv: 1 of 150" in status.stdout
     assert "data/vip/ensemble/curve.csv: 1 of 30" in status.stdout
+    assert "adv/adaptive_median_aggregation/curve.csv: 1 of 40" in status.stdout
     assert "adv/curve.csv" not in status.stdout
     assert not (tmp_path / "results").exists()  # nothing ran, nothing was copied
 

@@ -320,7 +320,7 @@ def test_adversary_learning_reads_every_types_curve_of_every_seed(stage, tmp_pat
                 pd.DataFrame({"adversary_train_return": slope * np.arange(25.0)}).to_csv(
                     folder / f"{agent_type}.csv", index=False
                 )
-    found = stage.adversary_learning(tmp_path, list(TEAMS), ["faulty"], [0, 1])
+    found = stage.adversary_learning(tmp_path, list(TEAMS), ["faulty", "omniscient"], [0, 1])
     assert [(r.agent_type, r.seed, r.outcome) for r in found["vip"]] == [
         ("faulty", 0, "rose"),
         ("faulty", 1, "did not rise"),
@@ -329,7 +329,7 @@ def test_adversary_learning_reads_every_types_curve_of_every_seed(stage, tmp_pat
     ]
     (tmp_path / "vip" / "learning" / "seed_1" / "curves" / "omniscient.csv").unlink()
     with pytest.raises(InputError, match="seed_1/curves/omniscient"):
-        stage.adversary_learning(tmp_path, list(TEAMS), ["faulty"], [0, 1])
+        stage.adversary_learning(tmp_path, list(TEAMS), ["faulty", "omniscient"], [0, 1])
 
 
 @pytest.mark.parametrize("damage", ["missing", "garbage", "key"])

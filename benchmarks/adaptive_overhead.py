@@ -1,28 +1,34 @@
-"""Omniscient training's per-iteration time against adversary training's (goal: ratio <= 1.2).
+"""Each adaptive attacker's per-iteration training time against the malicious adversary's.
 
-Omniscient training is adversary training with the online filter inside the training
-rollouts, so what it costs beyond an adversary iteration is the filter. Measured, on the
-same scenario, sizes and IPPO config (``params.yaml`` with ``--profile`` merged on, the
-demo profile by default), through ``advcomm.training.experiment.build_experiment``:
+An adaptive attacker is adversary training with a defence inside the training rollouts,
+each as the defence declares (``MessageDefence.in_training``): the online filter (the
+omniscient agent, ``filter``; ``filter_robust``), the median inbox
+(``median_aggregation``), the team acting on the median over its message subsets
+(``ablation_ensemble``). What it costs beyond an adversary iteration is the defence.
+Measured, on the same scenario, sizes and IPPO config (``params.yaml`` with ``--profile``
+merged on, the demo profile by default), through
+``advcomm.training.experiment.build_experiment``:
 
 (a) adversary: ``TrainingSetup(agent_type="malicious", mode="adversarial")``, one
     adversary, as stage ``train_adversary`` runs it;
-(b) omniscient: the same with ``agent_type="omniscient"`` and ``message_filter`` (the
-    params' detector kind, window and filter rule), as stage ``train_omniscient`` runs it.
-    The detector is fitted for ``--detector-epochs`` on synthetic smooth messages first:
-    the cost of scoring does not depend on the weights.
+(b) one run per defence of ``--defences`` (default: the filter and ``defences.adaptive``),
+    the same setup with the defence's filter, delivery and ablation, as stages
+    ``train_omniscient`` and ``train_adaptive`` run them. The detector is fitted for
+    ``--detector-epochs`` on synthetic smooth messages first, and the team's weights are
+    the fresh ones of (a): the cost of scoring and of the subsets does not depend on them.
 
-Both start from fresh weights (no critic warm-up: it steps no environment and is the same
-on both sides). Each run does ``--iterations + 1`` iterations; a callback stamps the end
+All start from fresh weights (no critic warm-up: it steps no environment and is the same
+on every side). Each run does ``--iterations + 1`` iterations; a callback stamps the end
 of every collection and of every iteration's PPO updates, and the per-iteration time is
 the mean spacing of the iteration ends after the first, which leaves out construction,
 the first iteration's warm-up and the final checkpoint. The split into collection and
-PPO updates comes from the same stamps. The two are interleaved (adversary, omniscient,
-...) for ``--repeats`` rounds and the medians reported, so machine load hits both alike.
+PPO updates comes from the same stamps. The runs are interleaved (adversary, each
+defence, ...) for ``--repeats`` rounds and the medians reported, so machine load hits all
+alike.
 
 ``--threads 1`` (default) calls ``torch.set_num_threads(1)``, as ``train_throughput.py``
 does: on a shared 2-core box more intra-op threads make single runs erratic. Run:
-``python benchmarks/omniscient_overhead.py``.
+``python benchmarks/adaptive_overhead.py``.
 """
 
 from __future__ import annotations
@@ -41,9 +47,10 @@ from benchmarl.experiment.callback import Callback
 from tensordict import TensorDictBase
 
 from advcomm.comms import comms_adjacency
+from advcomm.defences import DefenceInputs, defence
 from advcomm.detection import make_detector
 from advcomm.devices import resolve_device
-from advcomm.params import Params, parse_params
+from advcomm.params import OMNISCIENT_TARGET, Params, parse_params
 from advcomm.profiles import merge
 from advcomm.training.experiment import TrainingSetup, build_experiment
 
@@ -62,6 +69,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--iterations", type=int, default=3, help="timed iterations per run")
     parser.add_argument("--repeats", type=int, default=2)
     parser.add_argument("--detector-epochs", type=int, default=1)
+    parser.add_argument(
+        "--defences", nargs="*", default=None, help="default: filter and defences.adaptive"
+    )
     parser.add_argument("--device", default="auto", help="auto | cpu | cuda")
     parser.add_argument("--threads", type=int, default=1, help="torch threads; 0 = torch default")
     return parser.parse_args(argv)
@@ -102,8 +112,8 @@ class IterationClock(Callback):
 
 def fitted_detector(
     params: Params, n_agents: int, comms_range: float, epochs: int, path: Path
-) -> int:
-    """Fit the params' detector on smooth synthetic messages; returns its window."""
+) -> None:
+    """Fit the params' detector on smooth synthetic messages and save it to ``path``."""
     d = params.detection
     rng = np.random.default_rng(params.seed)
     steps = d.window + 20
@@ -112,7 +122,6 @@ def fitted_detector(
     detector = make_detector(d.detector, **d.detector_params(seed=params.seed, epochs=epochs))
     detector.fit(messages.astype(np.float32), comms_adjacency(positions, comms_range))
     detector.save(path)
-    return detector.window
 
 
 def setups(args: argparse.Namespace, params: Params, tmp: Path) -> dict[str, TrainingSetup]:
@@ -132,23 +141,24 @@ def setups(args: argparse.Namespace, params: Params, tmp: Path) -> dict[str, Tra
         device=args.device,
     )
     detector = tmp / "detector.pt"
-    window = fitted_detector(
+    fitted_detector(
         params,
         len(adversary.roles),
         adversary.scenario_kwargs["comms_range"],
         args.detector_epochs,
         detector,
     )
-    omniscient = dataclasses.replace(
-        adversary,
-        agent_type="omniscient",
-        message_filter={
-            "detector": str(detector),
-            "window": window,
-            **params.detection.filter.model_dump(),
-        },
-    )
-    return {"adversary": adversary, "omniscient": omniscient}
+    found = {"adversary": adversary}
+    for name in args.defences or [OMNISCIENT_TARGET, *params.defences.adaptive]:
+        declared = defence(name).in_training(params, DefenceInputs(detector=detector))
+        found[name] = dataclasses.replace(
+            adversary,
+            agent_type="omniscient" if name == OMNISCIENT_TARGET else "malicious",
+            message_filter=declared.message_filter,
+            message_ablation=declared.message_ablation,
+            team_delivery=declared.team_delivery,
+        )
+    return found
 
 
 def time_run(setup: TrainingSetup) -> tuple[float, float, float]:
@@ -163,7 +173,7 @@ def main(argv: list[str] | None = None) -> None:
         torch.set_num_threads(args.threads)
     params = load_params(args.profile)
     times: dict[str, list[tuple[float, float, float]]] = {}
-    with tempfile.TemporaryDirectory(prefix="advcomm-omniscient-") as tmp:
+    with tempfile.TemporaryDirectory(prefix="advcomm-adaptive-") as tmp:
         runs = setups(args, params, Path(tmp))
         for repeat in range(args.repeats):
             for name, setup in runs.items():
@@ -182,20 +192,21 @@ def main(argv: list[str] | None = None) -> None:
         f"device={resolve_device(base.device)} threads={torch.get_num_threads()} "
         f"iterations={args.iterations} repeats={args.repeats}"
     )
-    print(f"{'run':<11} {'s/iter':>8} {'collect':>8} {'ppo':>8}   iterations (s)")
+    print(f"{'run':<18} {'s/iter':>8} {'collect':>8} {'ppo':>8}   iterations (s)")
     medians = {}
     for name, runs_times in times.items():
         medians[name] = [statistics.median(part) for part in zip(*runs_times, strict=True)]
         each = " ".join(f"{r[0]:.2f}" for r in runs_times)
         print(
-            f"{name:<11} {medians[name][0]:8.2f} {medians[name][1]:8.2f} "
+            f"{name:<18} {medians[name][0]:8.2f} {medians[name][1]:8.2f} "
             f"{medians[name][2]:8.2f}   {each}"
         )
-    ratios = [o / a for o, a in zip(medians["omniscient"], medians["adversary"], strict=True)]
-    print(
-        f"ratio (omniscient / adversary): {ratios[0]:.2f} per iteration (goal <= 1.2); "
-        f"collection {ratios[1]:.2f}, PPO updates {ratios[2]:.2f}"
-    )
+    for name in list(medians)[1:]:
+        ratios = [d / a for d, a in zip(medians[name], medians["adversary"], strict=True)]
+        print(
+            f"ratio ({name} / adversary): {ratios[0]:.2f} per iteration; "
+            f"collection {ratios[1]:.2f}, PPO updates {ratios[2]:.2f}"
+        )
 
 
 if __name__ == "__main__":
