@@ -4,8 +4,8 @@ The README quotes the run's wall time, its seeds, the verdict table, how far eac
 return rose and which adversary curves rose. Copied by hand, those numbers drift from
 `docs/results/cpu/` whenever the run is remade; this script writes them between the
 README's `cpu-results` markers from the run's own files (RUN.md, tables/verdicts.csv,
-tables/learning_<scenario>.csv, tables/defences.csv and the teams'
-curves/<scenario>/coop/seed_<s>/curve.csv),
+tables/learning_<scenario>.csv, tables/defences.csv, tables/adaptive_transfer.csv and the
+teams' curves/<scenario>/coop/seed_<s>/curve.csv),
 and `--check` fails when the README's block is not what the results say (a unit test runs
 it on the committed results). `tools/reproduce_cpu.sh` runs it after copying a run.
 
@@ -21,6 +21,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from advcomm.report.adaptive import FILE as ADAPTIVE_FILE
 from advcomm.report.defences import BASELINE, CEILING, NOTHING_TO_RECOVER, clear_of_zero
 from advcomm.report.document import agreement_counts
 from advcomm.report.verdicts import LEARNING_WINDOW, learning
@@ -212,6 +213,27 @@ def worst_case_section(tables: Path) -> list[str]:
     return ["", heading, "", *lines]
 
 
+def adaptive_lines(tables: Path) -> list[str]:
+    """Per scenario and defence, the team's return against the attacker trained against
+    that defence and its paired change against none: the report's adaptive row, from
+    ``adaptive_transfer.csv`` (its ``own`` rows). One line for a run that predates it."""
+    path = tables / ADAPTIVE_FILE
+    if not path.is_file():
+        return ["- The committed run predates the adaptive attackers."]
+    frame = read_table(path)
+    own = frame[frame["own"].astype(bool)]
+    lines = []
+    for scenario, rows in own.groupby("scenario", sort=False):
+        cells = [
+            f"`{row['trained_against']}` {signed(row['team'])} "
+            f"({signed(row['change'])} [{signed(row['change_low'])}, "
+            f"{signed(row['change_high'])}] against none)"
+            for _, row in rows.iterrows()
+        ]
+        lines.append(f"- {scenario_card(scenario).display_title()}: {'; '.join(cells)}")
+    return lines
+
+
 def signed(value: float) -> str:
     """One decimal, negatives with the minus sign the README's prose uses."""
     return f"{value:.1f}".replace("-", "−")
@@ -263,6 +285,11 @@ def results_block(results: Path) -> str:
         "",
         *defence_lines(results / "tables"),
         *worst_case_section(results / "tables"),
+        "",
+        "Each defence against the attacker trained against it, the team's return per agent "
+        "(`docs/results/cpu/tables/adaptive_transfer.csv`, 95% intervals of the change):",
+        "",
+        *adaptive_lines(results / "tables"),
         END,
     ]
     return "\n".join(lines)

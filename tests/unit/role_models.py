@@ -93,3 +93,13 @@ def close_together(n: int, lead=()) -> torch.Tensor:
     """Everybody within COMMS_RANGE of everybody."""
     pos = torch.stack([torch.arange(n) * COMMS_RANGE / (2 * n), torch.zeros(n)], -1)
     return pos.expand(*lead, n, 2).clone()
+
+
+def outputs(model: RolePolicy, obs: torch.Tensor, pos: torch.Tensor, **extra) -> torch.Tensor:
+    """The model's action parameters for (obs, pos), with ``extra`` tensors set under the
+    ``advcomm.keys`` they name (a recorded step's replays), without gradients."""
+    td = make_td(obs, pos)
+    for key, value in extra.items():
+        td.set(getattr(keys, key), value)
+    with torch.no_grad():
+        return model(td).get(model.out_key)

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import torch
 import yaml
-from role_models import close_together, make_model, make_td, random_obs
+from role_models import close_together, make_model, make_td, outputs, random_obs
 
 from advcomm import keys
 from advcomm.adaptive import adaptive_attack, adaptive_attacks, trained_adaptive
@@ -32,14 +32,6 @@ def params(**defences):
     raw = yaml.safe_load((ROOT / "params.yaml").read_text())
     raw["defences"].update(defences)
     return parse_params(raw).for_seed(0)
-
-
-def outputs(model, obs, pos, **extra) -> torch.Tensor:
-    td = make_td(obs, pos)
-    for key, value in extra.items():
-        td.set(getattr(keys, key), value)
-    with torch.no_grad():
-        return model(td).get(model.out_key)
 
 
 def inputs() -> tuple[torch.Tensor, torch.Tensor]:

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 import torch
-from role_models import close_together, make_model, make_td, random_obs
+from role_models import close_together, make_model, make_td, outputs, random_obs
 
 from advcomm import keys
 from advcomm.comms.ablation import MessageAblation, median_over_subsets
@@ -27,33 +27,25 @@ ROLES = ("cooperative", "cooperative", "adversary")
 ADV = 2
 
 
-def logits(model, obs, pos, **extra) -> torch.Tensor:
-    td = make_td(obs, pos)
-    for key, value in extra.items():
-        td.set(getattr(keys, key), value)
-    with torch.no_grad():
-        return model(td).get(model.out_key)
-
-
 def test_the_oracle_silences_exactly_the_adversary_for_every_receiver():
     model = make_model(ROLES)
     Oracle().install(model, params=None, inputs=DefenceInputs())
     assert model.blocked_senders.tolist() == [False, False, True]
     obs, pos = random_obs(3), close_together(3)
-    defended = logits(model, obs, pos)
+    defended = outputs(model, obs, pos)
     # the same as a team that cannot hear the adversary: move it far away from both
     far = pos.clone()
     far[ADV] = torch.tensor([50.0, 50.0])
     alone = make_model(ROLES)
-    expected = logits(alone, obs, far)
+    expected = outputs(alone, obs, far)
     assert torch.allclose(defended[:ADV], expected[:ADV])
-    assert not torch.allclose(defended[:ADV], logits(alone, obs, pos)[:ADV])
+    assert not torch.allclose(defended[:ADV], outputs(alone, obs, pos)[:ADV])
 
 
 def test_a_receiver_side_defence_is_the_teams_and_leaves_the_adversary_its_inbox():
     roles = ("cooperative", "cooperative", "cooperative", "adversary")  # three heard each
     obs, pos = random_obs(4, lead=(4,)), close_together(4, lead=(4,))
-    plain = logits(make_model(roles), obs, pos)
+    plain = outputs(make_model(roles), obs, pos)
     last = len(roles) - 1
     for name, k in (("median_aggregation", None), ("ablation", 1)):
         model = make_model(roles)
@@ -61,7 +53,7 @@ def test_a_receiver_side_defence_is_the_teams_and_leaves_the_adversary_its_inbox
             MedianAggregation().install(model, params=None, inputs=DefenceInputs())
         else:
             model.ablation = MessageAblation(k=k, samples=3, seed=0)
-        defended = logits(model, obs, pos)
+        defended = outputs(model, obs, pos)
         assert torch.allclose(defended[..., last, :], plain[..., last, :]), name
         assert not torch.allclose(defended[..., :last, :], plain[..., :last, :]), name
 
@@ -107,17 +99,17 @@ def test_median_over_subsets_is_coordinate_wise():
 def test_an_ensemble_that_keeps_every_message_equals_the_single_policy():
     model = make_model(ROLES)
     obs, pos = random_obs(3, lead=(4,)), close_together(3, lead=(4,))
-    single = logits(model, obs, pos)
+    single = outputs(model, obs, pos)
     model.ablation = MessageAblation(k=2, samples=5, seed=0)  # 2 = every other agent
-    assert torch.allclose(logits(model, obs, pos), single)
+    assert torch.allclose(outputs(model, obs, pos), single)
 
 
 def test_an_ensemble_of_one_message_differs_from_the_single_policy():
     model = make_model(ROLES)
     obs, pos = random_obs(3, lead=(4,)), close_together(3, lead=(4,))
-    single = logits(model, obs, pos)
+    single = outputs(model, obs, pos)
     model.ablation = MessageAblation(k=1, samples=5, seed=0)
-    assert not torch.allclose(logits(model, obs, pos), single)
+    assert not torch.allclose(outputs(model, obs, pos), single)
 
 
 def test_training_records_its_subset_and_a_recorded_step_replays_it():
@@ -128,9 +120,9 @@ def test_training_records_its_subset_and_a_recorded_step_replays_it():
         acted = model(td)
     kept = acted.get(keys.ABLATION_KEPT)
     assert kept.shape == (4, 3, 1, 3) and kept.sum(-1).eq(1).all()  # one subset a step
-    replayed = logits(model, obs, pos, ABLATION_REPLAY=kept)
+    replayed = outputs(model, obs, pos, ABLATION_REPLAY=kept)
     assert torch.allclose(replayed, acted.get(model.out_key))
-    other = logits(
+    other = outputs(
         model,
         obs,
         pos,

@@ -279,3 +279,40 @@ def test_a_run_before_the_worst_case_row_says_so(tmp_path):
 def test_a_run_before_the_defences_stage_says_so(tmp_path):
     block = readme_results.results_block(make_results(tmp_path / "cpu"))
     assert "predates the `defences` stage" in block
+
+
+def test_the_block_gives_each_defence_against_its_own_adaptive_attacker(tmp_path):
+    results = make_results(tmp_path / "cpu")
+    rows = [  # trained against, deployed, team, change and its ends
+        ("filter", "none", 3.0, None, None, None),
+        ("filter", "filter", 4.5, 1.5, 0.5, 2.5),
+        ("filter", "median_aggregation", 2.0, -1.0, -2.0, 0.0),
+        ("median_aggregation", "filter", 6.0, 0.2, -0.1, 0.4),
+        ("median_aggregation", "median_aggregation", 1.25, -2.5, -3.5, -1.5),
+    ]
+    pd.DataFrame(
+        [
+            {
+                "scenario": "vip",
+                "trained_against": target,
+                "deployed": deployed,
+                "own": target == deployed,
+                "team": team,
+                "change": change,
+                "change_low": low,
+                "change_high": high,
+            }
+            for target, deployed, team, change, low, high in rows
+        ]
+    ).to_csv(results / "tables" / "adaptive_transfer.csv", index=False)
+    block = readme_results.results_block(results)
+    line = (
+        "- VIP: `filter` 4.5 (1.5 [0.5, 2.5] against none); "
+        "`median_aggregation` 1.2 (−2.5 [−3.5, −1.5] against none)"
+    )
+    assert line in block
+
+
+def test_a_run_before_the_adaptive_attackers_says_so(tmp_path):
+    block = readme_results.results_block(make_results(tmp_path / "cpu"))
+    assert "- The committed run predates the adaptive attackers." in block
