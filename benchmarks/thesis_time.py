@@ -48,6 +48,7 @@ TRAINING_COUNTS = {
     "train_coop": "cooperative_iterations",
     "train_adversary": "adversary_iterations",
     "train_omniscient": "omniscient_iterations",
+    "train_adaptive": "adaptive_iterations",
 }
 
 

@@ -265,8 +265,10 @@ def test_a_bad_file_ends_the_stage_with_one_line_and_exit_2(tmp_path):
 
 def test_the_report_stage_reads_writes_and_places_it():
     source = (ROOT / "stages" / "report.py").read_text()
-    assert "scenarios_defences(args.scenarios, titles, seeds, params.defences.run, " in source
+    call = source[source.index("scenarios_defences(") :].split(")\n")[0]
+    assert "params.defences.run" in call and "adaptive_attacks(params)" in call
     assert '"defences.csv"' in source and "plot_defences(" in source
+    assert "transfer_table(defences).to_csv(" in source
     assert "sections_after=[defences_markdown(defences, params.defences, bootstrap)]" in source
 
 

@@ -68,6 +68,7 @@ def test_timing_profile_cuts_only_iteration_counts_and_epochs():
         "schedule.cooperative_iterations",
         "schedule.adversary_iterations",
         "schedule.omniscient_iterations",
+        "schedule.adaptive_iterations",
         "detection.epochs",
     }
     top = {k: v for k, v in thesis.items() if not isinstance(v, dict)}
