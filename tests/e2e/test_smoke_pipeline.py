@@ -16,6 +16,8 @@ import pytest
 import torch
 import yaml
 
+from advcomm.adaptive import OMNISCIENT, trained_adaptive
+from advcomm.params import parse_params
 from advcomm.report.thesis_numbering import THESIS_TABLES
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -170,8 +172,10 @@ def dvc(copy: Path, *args: str) -> subprocess.CompletedProcess:
 
 
 def learners(copy: Path) -> list[str]:
-    """Every type whose curve the report tests: params' agent types, then omniscient."""
-    return [*yaml.safe_load((copy / "params.yaml").read_text())["agents"]["types"], "omniscient"]
+    """Every type whose curve the report tests: params' agent types, the omniscient agent,
+    then each adaptive attacker."""
+    params = parse_params(yaml.safe_load((copy / "params.yaml").read_text()))
+    return [*params.agents.types, OMNISCIENT, *trained_adaptive(params)]
 
 
 def test_dvc_metrics_show_prints_the_headline_and_no_per_seed_statistic(smoke_copy):
@@ -191,7 +195,8 @@ def test_dvc_metrics_show_prints_the_headline_and_no_per_seed_statistic(smoke_co
 
 def test_dvc_plots_show_draws_every_training_curve(smoke_copy, tmp_path):
     """The learning stage's plots: one file a curve and seed, cooperative, each type,
-    omniscient and the ablation ensemble's team, drawn into one page by dvc plots show."""
+    omniscient, each adaptive attacker and the ablation ensemble's team, drawn into one
+    page by dvc plots show."""
     curves = ["cooperative", *learners(smoke_copy), "ensemble"]
     for scenario in ("discovery", "vip"):
         folder = smoke_copy / "reports" / "scenarios" / scenario / "curves"

@@ -24,6 +24,7 @@ TINY = yaml.safe_load((ROOT / "profiles" / "smoke.yaml").read_text())
 def write_params(tmp: Path, **defences) -> None:
     raw = merge(yaml.safe_load((ROOT / "params.yaml").read_text()), TINY)
     raw["defences"]["ablation_ensemble"].update(defences)
+    raw["defences"]["adaptive"] = []  # this tiny team has no adaptive attackers trained
     (tmp / "params.yaml").write_text(yaml.safe_dump(raw))
 
 
