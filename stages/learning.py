@@ -18,8 +18,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from advcomm.adaptive import trained_adaptive
-from advcomm.cli import InputError, logged_types, run, stage_args, stage_parser
+from advcomm.adaptive import learners
+from advcomm.cli import InputError, run, stage_args, stage_parser
 from advcomm.report.verdicts import (
     LEARNING_COLUMNS,
     learning,
@@ -44,7 +44,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, required=True, help="folder for the results")
     parser.add_argument("--plots", type=Path, required=True, help="folder for the DVC plots")
     args, params = stage_args(parser)
-    trained = [*logged_types(params), *trained_adaptive(params)]
+    trained = ["cooperative", *learners(params)]
     curves = {
         seed: {
             agent_type: read_curve(training_curve_path(args.data, args.scenario, agent_type, seed))

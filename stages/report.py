@@ -21,7 +21,7 @@ from pathlib import Path
 import mlflow
 import pandas as pd
 
-from advcomm.adaptive import OMNISCIENT, adaptive_attacks, trained_adaptive
+from advcomm.adaptive import adaptive_attacks, learners
 from advcomm.cli import InputError, run, stage_args, stage_parser
 from advcomm.report import verdicts
 from advcomm.report.adaptive import FILE as TRANSFER_FILE
@@ -253,8 +253,7 @@ def main() -> None:
     tables = report_tables(scenarios)
     by_seed = seed_tables(args.scenarios, tables, seeds)
     episodes = episode_tables(args.scenarios, scenarios, seeds)
-    learners = [*params.agents.types, OMNISCIENT, *trained_adaptive(params)]
-    learning = adversary_learning(args.scenarios, scenarios, learners, seeds)
+    learning = adversary_learning(args.scenarios, scenarios, learners(params), seeds)
     bootstrap = verdicts.Bootstrap(seed=seeds[0])
     worth = scenarios_worth(args.scenarios, titles, seeds, bootstrap)
     events = scenarios_events(args.scenarios, titles, seeds)

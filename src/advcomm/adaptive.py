@@ -26,3 +26,9 @@ def adaptive_attacks(params: Params) -> dict[str, str]:
 def trained_adaptive(params: Params) -> list[str]:
     """The attacks ``train_adaptive`` trains (the omniscient agent is ``train_omniscient``'s)."""
     return [name for name in adaptive_attacks(params).values() if name != OMNISCIENT]
+
+
+def learners(params: Params) -> list[str]:
+    """Every adversary whose training curve the report tests: ``agents.types``, the
+    omniscient agent, then each attacker ``train_adaptive`` trains."""
+    return [*params.agents.types, OMNISCIENT, *trained_adaptive(params)]

@@ -16,7 +16,7 @@ import pytest
 import torch
 import yaml
 
-from advcomm.adaptive import OMNISCIENT, trained_adaptive
+from advcomm import adaptive
 from advcomm.params import parse_params
 from advcomm.report.thesis_numbering import THESIS_TABLES
 
@@ -174,8 +174,7 @@ def dvc(copy: Path, *args: str) -> subprocess.CompletedProcess:
 def learners(copy: Path) -> list[str]:
     """Every type whose curve the report tests: params' agent types, the omniscient agent,
     then each adaptive attacker."""
-    params = parse_params(yaml.safe_load((copy / "params.yaml").read_text()))
-    return [*params.agents.types, OMNISCIENT, *trained_adaptive(params)]
+    return adaptive.learners(parse_params(yaml.safe_load((copy / "params.yaml").read_text())))
 
 
 def test_dvc_metrics_show_prints_the_headline_and_no_per_seed_statistic(smoke_copy):
