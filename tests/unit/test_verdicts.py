@@ -455,5 +455,14 @@ def test_short_curves_use_thirds_and_the_task_return_when_no_training_one():
     assert (short.window, short.column) == (4, "adversary_task_return")
     assert short.first_mean == pytest.approx(0.5) and short.outcome == "rose"
     assert verdicts.learning("faulty", curve(np.arange(3.0)), 0).outcome == "too short to test"
-    with pytest.raises(InputFileError, match="columns"):
+    with pytest.raises(InputFileError, match="no values in any of"):
         verdicts.learning("faulty", pd.DataFrame({"iteration": [1]}), 0)
+
+
+def test_an_empty_training_column_is_passed_over_for_the_task_return():
+    frame = curve(np.arange(30.0)).assign(adversary_train_return=np.nan)
+    result = verdicts.learning("faulty", frame, 0)
+    assert (result.column, result.iterations, result.window) == ("adversary_task_return", 30, 10)
+    assert result.outcome == "rose"
+    with pytest.raises(InputFileError, match="no values in any of"):
+        verdicts.learning("faulty", frame.assign(adversary_task_return=np.nan), 0)

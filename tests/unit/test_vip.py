@@ -93,7 +93,7 @@ def test_projectile_hitting_vip_costs_every_agent(make_env, place, step_still, p
 
 
 def expected_pay(dist_to_vip: float, rule: str, max_reward: float, spawn: float) -> float:
-    """A stop's pay, computed by hand: the issue owner's proportional rule or the earlier
+    """A stop's pay, computed by hand: the owner's proportional rule or the earlier
     distance reading."""
     if rule == "distance":
         return min(dist_to_vip, max_reward)

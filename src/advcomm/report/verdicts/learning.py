@@ -52,10 +52,11 @@ def learning(
     agent_type: str, curve: pd.DataFrame, seed: int, columns: Sequence[str] = LEARNING_COLUMNS
 ) -> Learning:
     """The first and last ``LEARNING_WINDOW`` iterations, or thirds under twice that, of the
-    first of ``columns`` the curve has (the team's curve is read with its own column)."""
-    column = next((c for c in columns if c in curve.columns), None)
+    first of ``columns`` the curve has values in (the team's curve is read with its own
+    column; a curve writes an adversary's columns empty for the team)."""
+    column = next((c for c in columns if c in curve.columns and curve[c].notna().any()), None)
     if column is None:
-        raise InputFileError(f"{agent_type} curve has none of the columns {tuple(columns)}")
+        raise InputFileError(f"{agent_type} curve has no values in any of {tuple(columns)}")
     values = curve[column].dropna().to_numpy(float)
     n = len(values)
     window = LEARNING_WINDOW if n >= 2 * LEARNING_WINDOW else n // 3
