@@ -45,11 +45,11 @@ TEAM_SHIFTS = {
 ADVERSARY_SHIFT = {"none": 0.0, "filter": -1.0}  # others: -0.5
 
 
-def seed_rows(defence: str, seed: int, shifts=TEAM_SHIFTS) -> pd.DataFrame:
+def seed_rows(defence: str, seed: int, shifts=TEAM_SHIFTS, attacks=ATTACKS) -> pd.DataFrame:
     """One seed's CSV as the stage writes it: the team's return under no defence varies
     by episode; each defence moves it by its constant shift on every episode."""
     frames = []
-    for (attack, adversaries), shift in zip(ATTACKS, shifts[defence], strict=True):
+    for (attack, adversaries), shift in zip(attacks, shifts[defence], strict=True):
         team = 10.0 + seed - 3 * adversaries + np.arange(EPISODES) + shift
         adversary = 2.0 + np.arange(EPISODES) + ADVERSARY_SHIFT.get(defence, -0.5)
         frames.append(
@@ -69,18 +69,20 @@ def seed_rows(defence: str, seed: int, shifts=TEAM_SHIFTS) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True)
 
 
-def write_scenario(root: Path, scenario: str = "discovery", shifts=TEAM_SHIFTS) -> Path:
+def write_scenario(
+    root: Path, scenario: str = "discovery", shifts=TEAM_SHIFTS, attacks=ATTACKS
+) -> Path:
     for defence in shifts:
         for seed in SEEDS:
             path = root / scenario / "defences" / defence / f"seed_{seed}.csv"
             path.parent.mkdir(parents=True, exist_ok=True)
-            seed_rows(defence, seed, shifts).to_csv(path, index=False)
+            seed_rows(defence, seed, shifts, attacks).to_csv(path, index=False)
     return root / scenario / "defences"
 
 
-def found_for(root: Path, titles=None, shifts=TEAM_SHIFTS):
+def found_for(root: Path, titles=None, shifts=TEAM_SHIFTS, adaptive=None):
     titles = titles or {"discovery": "Discovery"}
-    return scenarios_defences(root, titles, SEEDS, list(shifts), BOOTSTRAP)
+    return scenarios_defences(root, titles, SEEDS, list(shifts), BOOTSTRAP, adaptive)
 
 
 def by_name(attack):
@@ -228,6 +230,53 @@ def test_the_flat_table_marks_each_defences_worst_case_row(tmp_path):
     assert sorted(marked.index) == ["filter", "median_aggregation", "oracle"]
     assert marked.loc["filter", "adversaries"] == 1
     assert marked.loc["median_aggregation", "adversaries"] == 2
+
+
+# The filter's adaptive attacker (the omniscient agent) and median aggregation's beside
+# the malicious agent they start from; the ensemble's attacker was not played.
+ADAPTIVE_ATTACKS = (*ATTACKS[:2], ("omniscient", 1), ("adaptive_median_aggregation", 1))
+ADAPTIVE_SHIFTS = {
+    "none": (0.0, 0.0, 0.0, 0.0),
+    "filter": (0.0, 1.0, 3.0, 0.5),  # the omniscient agent hurts the filtered team 2 less
+    "oracle": (0.0, 4.0, 4.0, 4.0),
+    "median_aggregation": (0.0, 3.0, 0.2, 0.5),  # its own attacker hurts it 2.5 more
+    "ablation_ensemble": (0.0, 2.0, 2.0, 2.0),
+}
+ADAPTIVE = {
+    "filter": "omniscient",
+    "median_aggregation": "adaptive_median_aggregation",
+    "ablation_ensemble": "adaptive_ablation_ensemble",
+}
+
+
+def adaptive_found(root: Path):
+    write_scenario(root, shifts=ADAPTIVE_SHIFTS, attacks=ADAPTIVE_ATTACKS)
+    return found_for(root, shifts=ADAPTIVE_SHIFTS, adaptive=ADAPTIVE)
+
+
+def test_adaptation_is_the_adaptive_attacker_against_its_start_under_its_defence(tmp_path):
+    (found,) = adaptive_found(tmp_path)
+    bought = {a.defence: a for a in found.adaptations}
+
+    assert sorted(bought) == ["filter", "median_aggregation"]  # the ensemble's did not play
+    assert bought["filter"].attack == "omniscient"
+    median = bought["median_aggregation"].change
+    assert (median.estimate, median.low, median.high) == pytest.approx((-2.5, -2.5, -2.5))
+    assert bought["filter"].change.estimate == pytest.approx(2.0)
+
+
+def test_the_adaptation_row_and_columns_hold_it_for_adaptive_rows_only(tmp_path):
+    found = adaptive_found(tmp_path)
+    text = defences_markdown(found, PARAMS, BOOTSTRAP)
+    row = next(line for line in text.splitlines() if line.startswith("| adaptation ("))
+    cells = [cell.strip() for cell in row.strip("|").split("|")][2:]
+    # none, filter, oracle, median_aggregation, ablation_ensemble
+    assert cells == ["—", "+2 [+2, +2]", "—", "−2.5 [−2.5, −2.5]", "—"]
+
+    table = defences_table(found)
+    adaptive = table[table.adaptive.astype(bool)].set_index("defence")
+    assert adaptive.loc["median_aggregation", "adaptation_high"] == pytest.approx(-2.5)
+    assert np.isnan(table.loc[~table.adaptive.astype(bool), "adaptation"]).all()
 
 
 def test_a_missing_seed_file_is_an_error_naming_it(tmp_path):

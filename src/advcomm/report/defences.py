@@ -8,7 +8,9 @@ Per attack and defence: the team's return per agent with its interval, the paire
 (defence − none), the paired probability that the defence's episode beats its partner,
 the paired change of the adversary's return, and, where the oracle ran and gained, the
 share of its gain the defence recovers, per draw the mean change over the oracle's from
-the same draws. The attack ``none`` (no adversary) gives the price of robustness.
+the same draws. The attack ``none`` (no adversary) gives the price of robustness. Each
+attacker trained against a defence is also set against the malicious agent it was trained
+from, under that defence (:class:`Adaptation`).
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from advcomm.adaptive import ADAPTIVE_AGENT_TYPE
 from advcomm.evaluation.defence_rows import COLUMNS
 from advcomm.report.csv_input import read_checked
 from advcomm.report.over_seeds import Bootstrap
@@ -161,6 +164,37 @@ def best_worst_case(cases: Sequence[WorstCase]) -> WorstCase | None:
 
 
 @dataclass(frozen=True)
+class Adaptation:
+    """What training against a defence bought its attacker: under that defence, the
+    team's return against the adaptive attacker less that against the malicious agent it
+    was trained from, on the same episodes. Below 0: it learned to hurt the defended team
+    more. The rise test reads its training curve, which starts where the malicious agent
+    stopped; this compares the two policies themselves on the deployed defence."""
+
+    defence: str
+    attack: str
+    change: Comparison
+
+
+def adaptation(
+    frames: Mapping[str, pd.DataFrame], defence: str, attack: str, title: str, bootstrap: Bootstrap
+) -> Adaptation | None:
+    """``attack`` (trained against ``defence``) against its start under ``defence``; None
+    where either was not played."""
+    rows = frames[defence]
+    single_adversary = rows["adversaries"] == 1
+    own = rows[(rows["attack"] == attack) & single_adversary]
+    start = rows[(rows["attack"] == ADAPTIVE_AGENT_TYPE) & single_adversary]
+    if own.empty or start.empty:
+        return None
+    what = f"{title} {defence}"
+    names = (f"{what} {attack}", f"{what} {ADAPTIVE_AGENT_TYPE}")
+    change = Pairs.of(own, start, names).difference(COLUMN)
+    label = f"{what}: {attack} − {ADAPTIVE_AGENT_TYPE}"
+    return Adaptation(defence, attack, single(label, change, "<", 0.0, bootstrap))
+
+
+@dataclass(frozen=True)
 class ScenarioDefences:
     """A scenario's attacks; none when the stage has not run for it (``folder`` is not
     there)."""
@@ -171,6 +205,7 @@ class ScenarioDefences:
     folder: Path
     # defence -> the attack trained against it (``advcomm.adaptive.adaptive_attacks``)
     adaptive: Mapping[str, str] = field(default_factory=dict)
+    adaptations: tuple[Adaptation, ...] = ()  # each adaptive attacker against its start
 
     @cached_property
     def worst(self) -> tuple[WorstCase, ...]:
@@ -280,7 +315,9 @@ def scenario_defences(
     if frames is None:
         return ScenarioDefences(scenario, title, (), folder, adaptive)
     attacks = tuple(attack_result(frames, a, title, bootstrap) for a in attacks_of(frames))
-    return ScenarioDefences(scenario, title, attacks, folder, adaptive)
+    found = (adaptation(frames, d, name, title, bootstrap) for d, name in adaptive.items())
+    adapted = tuple(a for a in found if a is not None)
+    return ScenarioDefences(scenario, title, attacks, folder, adaptive, adapted)
 
 
 def scenarios_defences(

@@ -61,6 +61,8 @@ TABLE_COLUMNS = (
     *(column for name in COMPARISONS for column in _names(name)),
     "worst_case",  # this row is the defence's lowest team return over the attacks
     "adaptive",  # this row's attacker was trained against this row's defence
+    # on an adaptive row: the team's return against it less that against its start
+    *_names("adaptation"),
     "level",
 )
 
@@ -127,6 +129,10 @@ def table_lines(found: ScenarioDefences) -> list[str]:
     if any(d is not None for d in adaptive):
         own = [ADAPTIVE_NONE if d is None else cell(d) for d in adaptive]
         lines.append(f"| {ADAPTIVE} | | {ADAPTIVE_NONE} | {' | '.join(own)} |")
+    if found.adaptations:
+        bought = {a.defence: _interval(a.change, signed=True) for a in found.adaptations}
+        cells = [bought.get(name, ADAPTIVE_NONE) for name in names]
+        lines.append(f"| {ADAPTATION} | | {ADAPTIVE_NONE} | {' | '.join(cells)} |")
     if found.worst:
         lines.append(f"| {WORST_CASE} | | {' | '.join(worst_cell(c) for c in found.worst)} |")
     return lines
@@ -134,6 +140,10 @@ def table_lines(found: ScenarioDefences) -> list[str]:
 
 ADAPTIVE = "adaptive (against the attacker trained against the column's defence)"
 ADAPTIVE_NONE = "—"  # a column without an adaptive attacker (none, the oracle)
+ADAPTATION = (
+    "adaptation (the team's return against the adaptive attacker − against the malicious "
+    "agent it was trained from, under the column's defence, paired)"
+)
 
 
 def return_and_change(team: Comparison, change: Comparison | None) -> str:
@@ -270,10 +280,12 @@ def attack_rows(
     a: Attack,
     worst: frozenset[tuple[str, str, int]],
     adaptive: Mapping[str, str],
+    adaptations: Mapping[str, Comparison],
 ) -> list[dict]:
     """One row per defence other than none, beside the team's return under none;
     ``worst``: the (defence, attack, adversaries) of each defence's worst case;
-    ``adaptive``: defence -> the attack trained against it."""
+    ``adaptive``: defence -> the attack trained against it; ``adaptations``: defence ->
+    what that attacker's training bought it (:class:`Adaptation`)."""
     rows = []
     for d in a.defended:
         row = {
@@ -290,6 +302,7 @@ def attack_rows(
             row |= _columns(name, getattr(d, field))
         row["worst_case"] = (d.defence, a.attack, a.adversaries) in worst
         row["adaptive"] = adaptive.get(d.defence) == a.attack and a.adversaries == 1
+        row |= _columns("adaptation", adaptations.get(d.defence) if row["adaptive"] else None)
         rows.append({**row, "level": d.change.level})
     return rows
 
@@ -304,7 +317,8 @@ def defences_table(found: Sequence[ScenarioDefences]) -> pd.DataFrame:
         worst = frozenset(
             (c.defence, c.attack.attack, c.attack.adversaries) for c in scenario.worst
         )
+        adaptations = {a.defence: a.change for a in scenario.adaptations}
         for a in scenario.attacks:
-            rows += attack_rows(scenario.scenario, a, worst, scenario.adaptive)
+            rows += attack_rows(scenario.scenario, a, worst, scenario.adaptive, adaptations)
     table = pd.DataFrame(rows, columns=list(TABLE_COLUMNS))
     return table.astype(dict.fromkeys(COUNTS, "Int64"))  # a not-run row leaves them blank
