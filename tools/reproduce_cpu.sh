@@ -10,7 +10,9 @@
 # checkout into it again. The wall time is summed over every sitting of `dvc repro` on
 # the copy's current commit: each sitting records its start and, every 30 s, the time it
 # was last seen alive (.dvc/tmp/reproduce-wall/), so a sitting that was killed counts up
-# to its last heartbeat; the time between sittings does not count.
+# to its last heartbeat; the time between sittings does not count. Sittings of earlier
+# code in the same copy (a run started again with new code: DVC keeps the stages the new
+# code leaves unchanged) are summed apart and named in RUN.md.
 # --status (make reproduce-cpu-status) says how far a run has got, without running it.
 # Usage: tools/reproduce_cpu.sh [--resume | --status] [DEST]  (REPRODUCE_CPU_OUT: where results go)
 set -euo pipefail
@@ -27,6 +29,14 @@ sum_sittings() {
   [ -e "${files[0]}" ] || { echo 0 0 0 0; return; }
   awk -v c="$1" '$1 == c { s += $3 - $2; n++; if ($2 > start) { start = $2; seen = $3 } }
     END { print s + 0, n + 0, start + 0, seen + 0 }' "${files[@]}"
+}
+# "<seconds> <count> <short commits>" of the sittings on other commits than $1 (earlier
+# code in the same copy, whose finished stages DVC keeps where this code left them alone)
+other_sittings() {
+  local files=("$sittings"/*[0-9])
+  [ -e "${files[0]}" ] || { echo 0 0 -; return; }
+  awk -v c="$1" '$1 != c { s += $3 - $2; n++; if (!seen[$1]++) l = l (l ? ", " : "") substr($1, 1, 7) }
+    END { print s + 0, n + 0, (l ? l : "-") }' "${files[@]}"
 }
 if [ "$mode" != run ] && [ ! -d "$dest/.git" ]; then
   echo "reproduce-cpu --$mode: $dest holds no run$([ "$mode" = resume ] && echo " to resume")" >&2
@@ -78,6 +88,15 @@ dvc repro
 kill "$beating"
 heartbeat
 read -r wall count _ _ < <(sum_sittings "$commit")
+read -r earlier_wall earlier_count earlier_commits < <(other_sittings "$commit")
+earlier=""
+if [ "$earlier_count" -gt 0 ]; then
+  earlier="- before this code, in the same copy: $(( earlier_wall / 60 )) min $(( earlier_wall % 60 )) s of \`dvc repro\`
+  in $earlier_count sitting(s) on commit(s) $earlier_commits; DVC kept their stages that this
+  commit's code and params left unchanged, so the run cost more than the wall time above,
+  and at most the two together
+"
+fi
 out="${REPRODUCE_CPU_OUT:-$root/docs/results/cpu}"  # tests send it elsewhere
 rm -rf "$out"
 mkdir -p "$out"
@@ -107,7 +126,7 @@ cat > "$out/RUN.md" <<RUN
 - wall time: $(( wall / 60 )) min $(( wall % 60 )) s for \`dvc repro\` in $count sitting(s)
   (a run that is killed goes on where it stopped; the time between sittings, the scratch
   copy and the install are not included)
-
+${earlier}
 Everything here is the pipeline's output, copied by the script, never edited by hand.
 \`curves/\` holds the training curves (\`data/<scenario>/**/curve.csv\`).
 RUN

@@ -65,6 +65,8 @@ def test_resume_sums_the_sittings_of_the_copys_commit(tmp_path: Path) -> None:
     minutes = re.search(r"wall time: (\d+) min (\d+) s for `dvc repro` in 2 sitting", run_md)
     assert minutes is not None, run_md
     assert int(minutes[1]) == 10  # this sitting took seconds; the older commit's 2.5 h is out
+    earlier = "- before this code, in the same copy: 150 min 0 s of `dvc repro`\n  in 1 sitting(s)"
+    assert f"{earlier} on commit(s) 0000000;" in run_md  # reported apart: DVC kept some
     assert (tmp_path / "results" / "REPORT.md").read_text() == "report\n"
     assert (tmp_path / "results" / "curves" / "vip" / "coop" / "curve.csv").exists()
     assert len(list(sittings.glob("[0-9]*"))) == 3  # the new sitting was recorded
@@ -104,6 +106,7 @@ def test_the_readme_summary_reads_the_run_md_the_script_writes(tmp_path: Path) -
 
     run_md = (tmp_path / "results" / "RUN.md").read_text()
     assert "- changed in the copy since that commit: nothing\n" in run_md
+    assert "before this code" not in run_md  # no sitting of other code in this copy
     facts = readme_results.run_facts(run_md)
     assert facts["commit"] == commit[:7] and facts["seeds"] == "0, 1, 2"
     assert facts["sittings"] == "1" and re.fullmatch(r"\d+ min \d+ s", facts["wall"])
