@@ -56,7 +56,8 @@ def learning(
     column; a curve writes an adversary's columns empty for the team)."""
     column = next((c for c in columns if c in curve.columns and curve[c].notna().any()), None)
     if column is None:
-        raise InputFileError(f"{agent_type} curve has no values in any of {tuple(columns)}")
+        wanted = tuple(columns)
+        raise InputFileError(f"{agent_type} curve has no values in any of the columns {wanted}")
     values = curve[column].dropna().to_numpy(float)
     n = len(values)
     window = LEARNING_WINDOW if n >= 2 * LEARNING_WINDOW else n // 3
