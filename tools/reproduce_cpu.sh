@@ -23,20 +23,15 @@ case "${1:-}" in
 esac
 dest="${1:-$root/cpu-run}"
 sittings=".dvc/tmp/reproduce-wall"
-# "<seconds> <count> <last start> <last heartbeat>" of the sittings on commit $1
-sum_sittings() {
+# "<seconds> <count> <last start> <last heartbeat>" of the sittings on commit $1, then
+# "<seconds> <count> <short commits>" of those on other commits (earlier code in the same
+# copy, whose finished stages DVC keeps where this code left them alone)
+sittings_on() {
   local files=("$sittings"/*[0-9])
-  [ -e "${files[0]}" ] || { echo 0 0 0 0; return; }
+  [ -e "${files[0]}" ] || { echo 0 0 0 0 0 0 -; return; }
   awk -v c="$1" '$1 == c { s += $3 - $2; n++; if ($2 > start) { start = $2; seen = $3 } }
-    END { print s + 0, n + 0, start + 0, seen + 0 }' "${files[@]}"
-}
-# "<seconds> <count> <short commits>" of the sittings on other commits than $1 (earlier
-# code in the same copy, whose finished stages DVC keeps where this code left them alone)
-other_sittings() {
-  local files=("$sittings"/*[0-9])
-  [ -e "${files[0]}" ] || { echo 0 0 -; return; }
-  awk -v c="$1" '$1 != c { s += $3 - $2; n++; if (!seen[$1]++) l = l (l ? ", " : "") substr($1, 1, 7) }
-    END { print s + 0, n + 0, (l ? l : "-") }' "${files[@]}"
+    $1 != c { es += $3 - $2; en++; if (!named[$1]++) l = l (l ? ", " : "") substr($1, 1, 7) }
+    END { print s + 0, n + 0, start + 0, seen + 0, es + 0, en + 0, (l ? l : "-") }' "${files[@]}"
 }
 if [ "$mode" != run ] && [ ! -d "$dest/.git" ]; then
   echo "reproduce-cpu --$mode: $dest holds no run$([ "$mode" = resume ] && echo " to resume")" >&2
@@ -44,7 +39,7 @@ if [ "$mode" != run ] && [ ! -d "$dest/.git" ]; then
 fi
 if [ "$mode" = status ]; then
   cd "$dest"
-  read -r wall count start seen < <(sum_sittings "$(git rev-parse HEAD)")
+  read -r wall count start seen _ < <(sittings_on "$(git rev-parse HEAD)")
   if [ "$count" -eq 0 ]; then
     echo "$dest: commit $(git log -1 --format='%h'): no sitting yet"
     exit 0
@@ -87,8 +82,7 @@ trap 'kill "$beating" 2>/dev/null || true' EXIT
 dvc repro
 kill "$beating"
 heartbeat
-read -r wall count _ _ < <(sum_sittings "$commit")
-read -r earlier_wall earlier_count earlier_commits < <(other_sittings "$commit")
+read -r wall count _ _ earlier_wall earlier_count earlier_commits < <(sittings_on "$commit")
 earlier=""
 if [ "$earlier_count" -gt 0 ]; then
   earlier="- before this code, in the same copy: $(( earlier_wall / 60 )) min $(( earlier_wall % 60 )) s of \`dvc repro\`

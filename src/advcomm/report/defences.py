@@ -45,6 +45,11 @@ NO_ATTACK = "none"  # the team alone: what each defence costs it
 COLUMN, ADVERSARY = "cooperative", "adversarial"
 
 
+def played(frame: pd.DataFrame, attack: str, adversaries: int) -> pd.DataFrame:
+    """A defence's episodes of one attack with ``adversaries`` of its agents."""
+    return frame[(frame["attack"] == attack) & (frame["adversaries"] == adversaries)]
+
+
 def read_seed(path: Path, defence: str, seed: int) -> pd.DataFrame:
     """One seed's CSV of one defence; rows of another defence or seed, none at all, or an
     attacked episode without the adversary's return are one line naming the file."""
@@ -181,10 +186,8 @@ def adaptation(
 ) -> Adaptation | None:
     """``attack`` (trained against ``defence``) against its start under ``defence``; None
     where either was not played."""
-    rows = frames[defence]
-    single_adversary = rows["adversaries"] == 1
-    own = rows[(rows["attack"] == attack) & single_adversary]
-    start = rows[(rows["attack"] == ADAPTIVE_AGENT_TYPE) & single_adversary]
+    own = played(frames[defence], attack, 1)
+    start = played(frames[defence], ADAPTIVE_AGENT_TYPE, 1)
     if own.empty or start.empty:
         return None
     what = f"{title} {defence}"
@@ -266,10 +269,7 @@ def attack_result(
     """Every defence against none on one (attack, adversaries); an episode under one
     defence only is an input error naming it (:meth:`Pairs.of`)."""
     name, adversaries = attack
-    rows = {
-        defence: frame[(frame["attack"] == name) & (frame["adversaries"] == adversaries)]
-        for defence, frame in frames.items()
-    }
+    rows = {defence: played(frame, name, adversaries) for defence, frame in frames.items()}
     what = f"{title} {name} ×{adversaries}"
     pairs = {
         defence: Pairs.of(own, rows[BASELINE], (f"{what} {defence}", f"{what} {BASELINE}"))
