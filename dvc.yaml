@@ -214,7 +214,7 @@ stages:
       - training
       - agents
       - detection.filter
-      - defences
+      - defences.ablation_ensemble   # the ensemble's k and samples; the filters' are detection.filter
       - schedule.adaptive_iterations
       - scenarios.${item.scenario}
     outs:
@@ -703,6 +703,7 @@ stages:
       - collect
       - agents
       - detection.filter
+      - defences.run        # which adaptive attackers every defence meets
       - defences.ablation_ensemble
       - defences.adaptive
       - scenarios.${item.scenario}

@@ -103,6 +103,7 @@ def reuse_keys(scenario: str) -> tuple[str, ...]:
         "collect",
         "agents",
         "detection.filter",
+        "defences.run",
         "defences.ablation_ensemble",
         "defences.adaptive",
         f"scenarios.{scenario}",

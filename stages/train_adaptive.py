@@ -57,7 +57,9 @@ def train(job: SeedJob) -> None:
 
 def reuse_keys(scenario: str) -> tuple[str, ...]:
     """The params a seed's result depends on: dvc.yaml's for this stage, less seeds."""
-    return training_keys(scenario, "adaptive_iterations", "agents", "detection.filter", "defences")
+    return training_keys(
+        scenario, "adaptive_iterations", "agents", "detection.filter", "defences.ablation_ensemble"
+    )
 
 
 def main() -> None:

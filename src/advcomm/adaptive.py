@@ -7,7 +7,7 @@ from __future__ import annotations
 from advcomm.params import OMNISCIENT_TARGET, Params
 
 OMNISCIENT = "omniscient"  # the thesis's attacker adaptive to the filter (H5)
-ADAPTIVE_AGENT_TYPE = "malicious"  # every adaptive attacker's objective: −Σ team
+ADAPTIVE_AGENT_TYPE = "malicious"  # every adaptive attacker's objective: own − Σ team
 
 
 def adaptive_attack(defence: str) -> str:

@@ -32,7 +32,7 @@ class Config(ScenarioConfig):
     sizes are not in the thesis; docs/decisions.md records the chosen values.
 
     ``stop_reward`` says what stopping a projectile pays: ``proportional`` (the default,
-    the issue owner's decision) ``projectile_max_reward * dist / projectile_radius``, at
+    the project owner's decision) ``projectile_max_reward * dist / projectile_radius``, at
     most ``projectile_max_reward`` (proportionate to the projectile's distance from the
     VIP, as thesis 5.3.2 says, and 10 at the spawn circle, as Table B.2 says);
     ``distance`` the earlier reading ``min(dist, projectile_max_reward)``, under which
