@@ -222,6 +222,16 @@ def test_the_highest_worst_case_is_named_without_the_oracle(tmp_path):
     assert filtered == "6: −4 [−4, −4]<br>under malicious ×1"
 
 
+def test_where_every_defence_does_worse_than_none_at_worst_the_line_says_so(tmp_path):
+    shifts = {**WORST_SHIFTS, "median_aggregation": (0.0, -3.0, -1.5)}
+    write_scenario(tmp_path, shifts=shifts)
+    (found,) = found_for(tmp_path, shifts=shifts)
+    text = defences_markdown([found], PARAMS, BOOTSTRAP)
+
+    line = r"- Discovery, worst case over the attacks: no deployable defence's is above none's, "
+    assert re.search(line + r"7 \[[\d.]+, [\d.]+\] under malicious ×2\.", text)
+
+
 def test_the_flat_table_marks_each_defences_worst_case_row(tmp_path):
     write_scenario(tmp_path, shifts=WORST_SHIFTS)
     table = defences_table(found_for(tmp_path, shifts=WORST_SHIFTS))

@@ -267,6 +267,27 @@ def test_the_block_names_the_defence_with_the_highest_worst_case(tmp_path):
     assert "`oracle`" not in block.split("highest worst case")[1]
 
 
+def test_a_scenario_where_no_defence_beats_none_at_worst_says_so(tmp_path):
+    results = make_results(tmp_path / "cpu")
+    rows = [
+        ("faulty", 1, "filter", 9.0, 3.0, True),
+        ("faulty", 1, "oracle", 9.0, 12.0, True),
+        ("malicious", 1, "filter", 10.0, 4.0, False),
+        ("malicious", 1, "oracle", 10.0, 12.5, False),
+    ]
+    pd.DataFrame(
+        [
+            {**defence_row(a, k, d), "team_none": none, "team": team, "worst_case": worst}
+            for a, k, d, none, team, worst in rows
+        ]
+    ).to_csv(results / "tables" / "defences.csv", index=False)
+    block = readme_results.results_block(results)
+    assert (
+        "- VIP: no deployable defence's worst case is above `none`'s, 9.0 per agent at worst, "
+        "under faulty ×1"
+    ) in block
+
+
 def test_a_run_before_the_worst_case_row_says_so(tmp_path):
     results = make_results(tmp_path / "cpu")
     pd.DataFrame([defence_row("malicious", 1, "filter")]).to_csv(

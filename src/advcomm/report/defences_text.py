@@ -196,6 +196,8 @@ def worst_line(found: ScenarioDefences) -> str | None:
         return None
     where = f"{found.title}, {WORST_CASE} over the attacks"
     under = f"{_interval(best.team)} under {best.attack.label}"
+    if best.defence == BASELINE:
+        return f"{where}: no deployable defence's is above {BASELINE}'s, {under}."
     return f"{where}: {best.defence} has the highest, {under}."
 
 
