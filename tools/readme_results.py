@@ -194,7 +194,8 @@ def worst_case_lines(tables: Path) -> list[str]:
         marked = rows[rows["worst_case"].astype(bool) & (rows["defence"] != CEILING)]
         cases += [(row["defence"], row["team"], row) for _, row in marked.iterrows()]
         defence, team, row = max(cases, key=lambda case: case[1])
-        at_worst = f"{signed(team)} per agent at worst, under {row['attack']} ×{int(row['adversaries'])}"
+        under = f"{row['attack']} ×{int(row['adversaries'])}"
+        at_worst = f"{signed(team)} per agent at worst, under {under}"
         best = (
             f"no deployable defence's worst case is above `{BASELINE}`'s"
             if defence == BASELINE
