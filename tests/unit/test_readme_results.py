@@ -243,8 +243,20 @@ def test_the_block_names_the_defence_that_recovers_most_of_the_oracles_gain(tmp_
     assert "none ×0" not in block
 
 
+def worst_case_block(root: Path, rows: list[tuple]) -> str:
+    """The README block of a run whose defences.csv holds these (attack, adversaries,
+    defence, team under none, team under the defence, its worst case?) rows."""
+    results = make_results(root / "cpu")
+    pd.DataFrame(
+        [
+            {**defence_row(a, k, d), "team_none": none, "team": team, "worst_case": worst}
+            for a, k, d, none, team, worst in rows
+        ]
+    ).to_csv(results / "tables" / "defences.csv", index=False)
+    return readme_results.results_block(results)
+
+
 def test_the_block_names_the_defence_with_the_highest_worst_case(tmp_path):
-    results = make_results(tmp_path / "cpu")
     rows = [
         ("faulty", 1, "filter", 9.0, 8.0, False),
         ("faulty", 1, "oracle", 9.0, 12.0, False),
@@ -256,32 +268,19 @@ def test_the_block_names_the_defence_with_the_highest_worst_case(tmp_path):
         ("malicious", 1, "median_aggregation", 5.0, 6.0, False),
         ("malicious", 2, "median_aggregation", 6.0, 7.0, False),
     ]
-    pd.DataFrame(
-        [
-            {**defence_row(a, k, d), "team_none": none, "team": team, "worst_case": worst}
-            for a, k, d, none, team, worst in rows
-        ]
-    ).to_csv(results / "tables" / "defences.csv", index=False)
-    block = readme_results.results_block(results)
+    block = worst_case_block(tmp_path, rows)
     assert "- VIP: `filter`, 7.5 per agent at worst, under malicious ×1" in block
     assert "`oracle`" not in block.split("highest worst case")[1]
 
 
 def test_a_scenario_where_no_defence_beats_none_at_worst_says_so(tmp_path):
-    results = make_results(tmp_path / "cpu")
     rows = [
         ("faulty", 1, "filter", 9.0, 3.0, True),
         ("faulty", 1, "oracle", 9.0, 12.0, True),
         ("malicious", 1, "filter", 10.0, 4.0, False),
         ("malicious", 1, "oracle", 10.0, 12.5, False),
     ]
-    pd.DataFrame(
-        [
-            {**defence_row(a, k, d), "team_none": none, "team": team, "worst_case": worst}
-            for a, k, d, none, team, worst in rows
-        ]
-    ).to_csv(results / "tables" / "defences.csv", index=False)
-    block = readme_results.results_block(results)
+    block = worst_case_block(tmp_path, rows)
     assert (
         "- VIP: no deployable defence's worst case is above `none`'s, 9.0 per agent at worst, "
         "under faulty ×1"
