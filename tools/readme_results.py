@@ -22,7 +22,13 @@ from pathlib import Path
 import pandas as pd
 
 from advcomm.report.adaptive import FILE as ADAPTIVE_FILE
-from advcomm.report.defences import BASELINE, CEILING, NOTHING_TO_RECOVER, clear_of_zero
+from advcomm.report.defences import (
+    BASELINE,
+    CEILING,
+    NOTHING_ABOVE_BASELINE,
+    NOTHING_TO_RECOVER,
+    clear_of_zero,
+)
 from advcomm.report.document import agreement_counts
 from advcomm.report.verdicts import LEARNING_WINDOW, learning
 from advcomm.scenarios.registry import scenario_card
@@ -196,11 +202,7 @@ def worst_case_lines(tables: Path) -> list[str]:
         defence, team, row = max(cases, key=lambda case: case[1])
         under = f"{row['attack']} ×{int(row['adversaries'])}"
         at_worst = f"{signed(team)} per agent at worst, under {under}"
-        best = (
-            f"no deployable defence's worst case is above `{BASELINE}`'s"
-            if defence == BASELINE
-            else f"`{defence}`"
-        )
+        best = NOTHING_ABOVE_BASELINE if defence == BASELINE else f"`{defence}`"
         lines.append(f"- {scenario_card(scenario).display_title()}: {best}, {at_worst}")
     return lines
 

@@ -228,7 +228,8 @@ def test_where_every_defence_does_worse_than_none_at_worst_the_line_says_so(tmp_
     (found,) = found_for(tmp_path, shifts=shifts)
     text = defences_markdown([found], PARAMS, BOOTSTRAP)
 
-    line = r"- Discovery, worst case over the attacks: no deployable defence's is above none's, "
+    line = "- Discovery, worst case over the attacks: no deployable defence's worst case is "
+    line += "above none's, "
     assert re.search(line + r"7 \[[\d.]+, [\d.]+\] under malicious ×2\.", text)
 
 

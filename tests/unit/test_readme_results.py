@@ -282,7 +282,7 @@ def test_a_scenario_where_no_defence_beats_none_at_worst_says_so(tmp_path):
     ]
     block = worst_case_block(tmp_path, rows)
     assert (
-        "- VIP: no deployable defence's worst case is above `none`'s, 9.0 per agent at worst, "
+        "- VIP: no deployable defence's worst case is above none's, 9.0 per agent at worst, "
         "under faulty ×1"
     ) in block
 

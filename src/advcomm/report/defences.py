@@ -161,6 +161,10 @@ def worst_cases(attacks: Sequence[Attack]) -> tuple[WorstCase, ...]:
     return tuple(found)
 
 
+# what is said where no deployable defence's worst case is above the baseline's
+NOTHING_ABOVE_BASELINE = f"no deployable defence's worst case is above {BASELINE}'s"
+
+
 def best_worst_case(cases: Sequence[WorstCase]) -> WorstCase | None:
     """The deployable defence (none among them, the oracle not) whose worst case is the
     highest."""

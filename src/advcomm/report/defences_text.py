@@ -18,6 +18,7 @@ from advcomm.report.defences import (
     BASELINE,
     CEILING,
     NO_ATTACK,
+    NOTHING_ABOVE_BASELINE,
     NOTHING_TO_RECOVER,
     Attack,
     Defended,
@@ -197,7 +198,7 @@ def worst_line(found: ScenarioDefences) -> str | None:
     where = f"{found.title}, {WORST_CASE} over the attacks"
     under = f"{_interval(best.team)} under {best.attack.label}"
     if best.defence == BASELINE:
-        return f"{where}: no deployable defence's is above {BASELINE}'s, {under}."
+        return f"{where}: {NOTHING_ABOVE_BASELINE}, {under}."
     return f"{where}: {best.defence} has the highest, {under}."
 
 
